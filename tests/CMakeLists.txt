@@ -1,0 +1,13 @@
+# One gtest executable per unit under test, mirroring the module layout.
+include(GoogleTest)
+
+# geomloss_add_test(NAME SOURCES src... [LIBS lib...] [LABELS label...])
+function(geomloss_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+add_subdirectory(libgeomloss)
