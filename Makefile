@@ -1,0 +1,39 @@
+# Thin wrapper over CMake + Ninja. `make test` and `make demo` work on a fresh Debian 12
+# machine: each first installs whatever Debian packages are missing (scripts/install-deps.sh).
+BUILD_DIR ?= build
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?=
+
+.PHONY: all deps configure build test test-fast demo bench clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+configure: deps
+	@if [ ! -f $(BUILD_DIR)/build.ninja ]; then \
+	  cmake -S . -B $(BUILD_DIR) -G Ninja -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS); \
+	fi
+
+build: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+# The whole suite, slow labels included (that is what CI runs).
+test: build
+	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)
+
+# Everything but the tests labelled slow, for a quick local loop.
+test-fast: build
+	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS) -LE slow
+
+# The main job. Until the `geomloss demo` command exists this runs the fastest real
+# end-to-end job the toolkit has: the reprojection-loss benchmark, op against tensor ops.
+demo: build
+	$(BUILD_DIR)/bench/reprojection_op_bench
+
+bench: build
+	$(BUILD_DIR)/bench/reprojection_op_bench
+
+clean:
+	rm -rf $(BUILD_DIR)
