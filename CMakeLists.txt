@@ -21,6 +21,8 @@ if(GEOMLOSS_WITH_TORCH)
 endif()
 
 add_subdirectory(libgeomloss)
+add_subdirectory(sfm_io)
+add_subdirectory(apps)
 
 if(GEOMLOSS_BUILD_TESTS)
   enable_testing()

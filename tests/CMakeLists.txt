@@ -11,3 +11,4 @@ function(geomloss_add_test name)
 endfunction()
 
 add_subdirectory(libgeomloss)
+add_subdirectory(sfm_io)

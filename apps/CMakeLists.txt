@@ -1,0 +1,12 @@
+# The `geomloss` command line: one subcommand per job, each a thin layer over the libraries.
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+add_executable(geomloss
+  main.cpp
+  inspect_command.cpp
+  convert_command.cpp
+)
+target_link_libraries(geomloss PRIVATE geomloss_sfm CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_options(geomloss PRIVATE -Wall -Wextra)

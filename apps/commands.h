@@ -1,0 +1,12 @@
+// Each subcommand registers itself on the top-level CLI11 app; its callback runs the job
+// and throws on failure (main turns the exception into one line and a non-zero exit).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace geomloss::apps {
+
+void add_inspect_command(CLI::App& app);
+void add_convert_command(CLI::App& app);
+
+}  // namespace geomloss::apps

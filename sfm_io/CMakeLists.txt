@@ -1,0 +1,18 @@
+# Scene model and the readers/writers of structure-from-motion formats.
+add_library(geomloss_sfm STATIC
+  src/errors.cpp
+  src/binary_io.cpp
+  src/text_io.cpp
+  src/camera_models.cpp
+  src/scene.cpp
+  src/colmap_text.cpp
+  src/colmap_binary.cpp
+  src/colmap_model.cpp
+)
+target_include_directories(geomloss_sfm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(geomloss_sfm PUBLIC geomloss_core Eigen3::Eigen)
+target_compile_features(geomloss_sfm PUBLIC cxx_std_17)
+target_compile_options(geomloss_sfm PRIVATE -Wall -Wextra)
+
+# Summary numbers as colmap model_analyzer prints them (scene_statistics.h).
+target_sources(geomloss_sfm PRIVATE src/scene_statistics.cpp)

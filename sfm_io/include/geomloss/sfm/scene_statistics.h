@@ -1,0 +1,43 @@
+// Summary numbers of a scene, defined as `colmap model_analyzer` (COLMAP 3.8) defines them,
+// plus extents and per-image visibility. `geomloss inspect` prints them.
+#pragma once
+
+#include <cstddef>
+
+#include <Eigen/Core>
+
+#include "geomloss/sfm/scene.h"
+
+namespace geomloss::sfm {
+
+struct Extent {
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max = Eigen::Vector3d::Zero();
+  bool empty = true;
+
+  void add(const Eigen::Vector3d& p);
+  Eigen::Vector3d size() const { return empty ? Eigen::Vector3d::Zero() : Eigen::Vector3d(max - min); }
+};
+
+struct SceneStatistics {
+  std::size_t cameras = 0;
+  std::size_t images = 0;
+  // Every image in a COLMAP model file is registered; the count is kept separate for
+  // formats that list unregistered images (Bundler).
+  std::size_t registered_images = 0;
+  std::size_t points = 0;
+  std::size_t observations = 0;               // observations with a 3-D point
+  double mean_track_length = 0;               // mean over points of the track length
+  double mean_observations_per_image = 0;     // observations / registered images
+  double mean_reprojection_error = 0;         // mean of the points' errors, those != -1
+  Extent point_extent;                        // of the 3-D points
+  Extent centre_extent;                       // of the camera centres
+  // Observations with a 3-D point per registered image.
+  std::size_t min_visible_per_image = 0;
+  double median_visible_per_image = 0;
+  std::size_t max_visible_per_image = 0;
+};
+
+SceneStatistics compute_statistics(const Scene& scene);
+
+}  // namespace geomloss::sfm

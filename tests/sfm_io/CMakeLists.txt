@@ -1,0 +1,20 @@
+# sfm_io tests. Suites are named sfm_* so `ctest -R sfm` selects them.
+# Labels: colmap (runs the real `colmap` binary; skips when it is not on PATH),
+# realdata (reads $GEOMLOSS_REALDATA; skips when unset).
+geomloss_add_test(sfm_camera_models_test
+  SOURCES sfm_camera_models_test.cpp
+  LIBS geomloss_sfm)
+geomloss_add_test(sfm_colmap_io_test
+  SOURCES sfm_colmap_io_test.cpp
+  LIBS geomloss_sfm)
+geomloss_add_test(sfm_colmap_errors_test
+  SOURCES sfm_colmap_errors_test.cpp
+  LIBS geomloss_sfm)
+geomloss_add_test(sfm_colmap_peer_test
+  SOURCES sfm_colmap_peer_test.cpp
+  LIBS geomloss_sfm
+  LABELS colmap)
+geomloss_add_test(sfm_colmap_realdata_test
+  SOURCES sfm_colmap_realdata_test.cpp
+  LIBS geomloss_sfm
+  LABELS realdata)
