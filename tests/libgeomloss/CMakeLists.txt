@@ -1,3 +1,11 @@
+# Tests of the header-only core (libgeomloss/include/geomloss/*.h), one per header.
+# Ceres provides ceres::Jet (the third scalar type) and ceres/rotation.h (a second
+# implementation of the quaternion maths).
+foreach(unit quaternion norms pose_losses projection reprojection)
+  geomloss_add_test(${unit}_test SOURCES ${unit}_test.cpp LIBS geomloss_core Ceres::ceres
+                    LABELS core)
+endforeach()
+
 add_subdirectory(ceres)
 if(GEOMLOSS_WITH_TORCH)
   add_subdirectory(torch)

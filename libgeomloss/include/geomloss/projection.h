@@ -61,9 +61,10 @@ void project_camera_point(const T p[3], const PinholeIntrinsics& K, T uv[2]) {
   uv[1] = p[1] * inv_z * T(K.fy) + T(K.cy);
 }
 
+// Written as "not inside" so a NaN coordinate counts as outside.
 inline bool within_bounds(double u, double v, const ImageBounds& bounds, double margin) {
-  if (bounds.width > 0 && (u < -margin || u > bounds.width + margin)) return false;
-  if (bounds.height > 0 && (v < -margin || v > bounds.height + margin)) return false;
+  if (bounds.width > 0 && !(u >= -margin && u <= bounds.width + margin)) return false;
+  if (bounds.height > 0 && !(v >= -margin && v <= bounds.height + margin)) return false;
   return true;
 }
 

@@ -158,7 +158,9 @@ void quaternion_rotate_point(const T q[4], const T p[3], T out[3]) {
 // Geodesic angle between the rotations of q1 and q2, in radians, in [0, pi]:
 // 2 atan2(|vec(q1* q2)|, |w(q1* q2)|). q and -q are the same rotation and give 0; neither
 // input needs to be unit (atan2 is scale invariant). Unlike 2 acos(|<q1, q2>|), the slope
-// stays finite near 0 and near pi (at exactly 0 the subgradient 0 is returned).
+// stays finite near 0 and near pi. When vec(q1* q2) is exactly zero the subgradient 0 is
+// returned; for general q1 == q2 rounding leaves a ~1e-17 vector part, and the slope is then
+// a finite unit-length direction, never NaN.
 template <typename T>
 T quaternion_angle_rad(const T q1[4], const T q2[4]) {
   using std::abs;

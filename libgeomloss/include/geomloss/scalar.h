@@ -17,9 +17,10 @@ auto value_of(const J& jet) -> decltype(jet.a) {
   return jet.a;
 }
 
-// sqrt(s) for a squared length s >= 0 whose derivative stays finite at s == 0. At exactly
-// zero, sqrt has an infinite slope and a Jet would turn 0 * inf into NaN; returning s
-// itself there gives value 0 and a zero derivative (a valid subgradient of the norm).
+// sqrt(s) for a squared length s = sum of squares >= 0 whose derivative stays finite at
+// s == 0. At exactly zero, sqrt has an infinite slope and a Jet would turn 0 * inf into
+// NaN; returning s itself there gives value 0, and since the derivative of a sum of
+// squares vanishes where it is zero, a zero derivative (a valid subgradient of the norm).
 template <typename T>
 T safe_sqrt(const T& s) {
   using std::sqrt;
