@@ -14,5 +14,8 @@ target_link_libraries(geomloss_sfm PUBLIC geomloss_core Eigen3::Eigen)
 target_compile_features(geomloss_sfm PUBLIC cxx_std_17)
 target_compile_options(geomloss_sfm PRIVATE -Wall -Wextra)
 
+# VisualSFM NVM and Bundler readers (nvm_io.h, bundler_io.h).
+target_sources(geomloss_sfm PRIVATE src/nvm_io.cpp src/bundler_io.cpp)
+
 # Summary numbers as colmap model_analyzer prints them (scene_statistics.h).
 target_sources(geomloss_sfm PRIVATE src/scene_statistics.cpp)

@@ -18,3 +18,11 @@ geomloss_add_test(sfm_colmap_realdata_test
   SOURCES sfm_colmap_realdata_test.cpp
   LIBS geomloss_sfm
   LABELS realdata)
+
+# VisualSFM NVM and Bundler readers; their real-file tests skip unless GEOMLOSS_REALDATA is set.
+geomloss_add_test(sfm_nvm_io_test
+  SOURCES nvm_io_test.cpp
+  LIBS geomloss_sfm)
+geomloss_add_test(sfm_bundler_io_test
+  SOURCES bundler_io_test.cpp
+  LIBS geomloss_sfm)

@@ -1,0 +1,372 @@
+// VisualSFM NVM_V3 reader. Layout and conversion: nvm_io.h and docs/formats.md.
+#include "geomloss/sfm/nvm_io.h"
+
+#include <fstream>
+#include <istream>
+#include <limits>
+#include <string_view>
+
+#include "geomloss/sfm/text_io.h"
+
+namespace geomloss::sfm {
+namespace {
+
+// The shortest camera line ("a" and ten 1-character numbers, blank-separated, "\n") and the
+// shortest point line ("0 0 0 0 0 0 0\n"): a count is checked against them before the list
+// is read, so a header claiming 10^12 records in a small file fails at once.
+constexpr std::uint64_t kMinCameraLineBytes = 22;
+constexpr std::uint64_t kMinPointLineBytes = 14;
+
+bool is_blank(char c) { return c == ' ' || c == '\t'; }
+
+bool blank_line(const std::string& line) {
+  for (char c : line) {
+    if (!is_blank(c)) return false;
+  }
+  return true;
+}
+
+bool comment_line(const std::string& line) {
+  for (char c : line) {
+    if (is_blank(c)) continue;
+    return c == '#';
+  }
+  return false;
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+// Bytes left in a seekable stream; std::nullopt when the stream cannot tell (a pipe).
+std::optional<std::uint64_t> bytes_left(std::istream& in) {
+  if (in.eof()) return 0;
+  const std::streampos pos = in.tellg();
+  if (pos == std::streampos(-1)) {
+    in.clear(in.rdstate() & ~std::ios::failbit);
+    return std::nullopt;
+  }
+  in.seekg(0, std::ios::end);
+  const std::streampos end = in.tellg();
+  in.clear(in.rdstate() & ~(std::ios::failbit | std::ios::eofbit));
+  in.seekg(pos);
+  if (end == std::streampos(-1) || end < pos || !in) {
+    in.clear(in.rdstate() & ~std::ios::failbit);
+    in.seekg(pos);
+    return std::nullopt;
+  }
+  return static_cast<std::uint64_t>(end - pos);
+}
+
+class NvmParser {
+ public:
+  NvmParser(std::istream& in, const std::string& path, const NvmReadOptions& options)
+      : in_(in), path_(path), options_(options), lines_(in, path) {}
+
+  NvmFile parse() {
+    read_header();
+    for (;;) {
+      if (!next_line_skipping(/*comments=*/true)) break;  // COLMAP ends after the last model
+      const TextFields f(lines_);
+      if (f.size() != 1) {
+        f.fail("expected the camera count of model " + std::to_string(file_.models.size()) +
+               " (one integer; 0 ends the models), got " + std::to_string(f.size()) + " fields");
+      }
+      const std::uint64_t num_cameras = f.to_uint64(0, "the camera count (0 ends the models)");
+      if (num_cameras == 0) {
+        file_.has_end_marker = true;
+        read_ply_section();
+        break;
+      }
+      read_model(num_cameras);
+    }
+    if (in_.bad()) lines_.fail("read error");
+    return std::move(file_);
+  }
+
+ private:
+  // Advances to the next line that is not blank (nor a '#' comment when `comments`).
+  bool next_line_skipping(bool comments) {
+    while (lines_.next_line()) {
+      if (blank_line(lines_.line())) continue;
+      if (comments && comment_line(lines_.line())) continue;
+      return true;
+    }
+    return false;
+  }
+
+  [[noreturn]] void fail_at_end(const std::string& expected) const {
+    throw FormatError(path_, FormatError::Where::kLine, lines_.line_number() + 1,
+                      "expected " + expected + ", but the file ends (truncated file?)");
+  }
+
+  void check_count(std::uint64_t count, std::uint64_t min_bytes, const std::string& what) {
+    const std::optional<std::uint64_t> left = bytes_left(in_);
+    if (!left) return;
+    if (count > *left / min_bytes) {
+      lines_.fail(what + " count " + std::to_string(count) + " needs at least " +
+                  std::to_string(min_bytes) + " bytes per line, but only " +
+                  std::to_string(*left) + " bytes are left (at most " +
+                  std::to_string(*left / min_bytes) + " lines)");
+    }
+  }
+
+  void read_header() {
+    if (!lines_.next_line()) {
+      throw FormatError(path_, FormatError::Where::kLine, 1,
+                        "expected the header 'NVM_V3', but the file is empty");
+    }
+    std::string_view line = lines_.line();
+    if (line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);  // UTF-8 byte order mark
+    const std::string header(trim(line));
+    const TextFields f(lines_);
+    std::string_view first = f.size() == 0 ? std::string_view() : f[0];
+    if (first.substr(0, 3) == "\xEF\xBB\xBF") first.remove_prefix(3);
+    if (first == "NVM_V3_R9T") {
+      lines_.fail("NVM_V3_R9T (rotation-matrix cameras) is not supported; expected 'NVM_V3'");
+    }
+    if (first != "NVM_V3") {
+      lines_.fail("expected the header 'NVM_V3' (optionally followed by FixedK fx cx fy cy), got '" +
+                  header.substr(0, 60) + "'");
+    }
+    if (f.size() == 1) return;
+    if (f[1] != "FixedK" || (f.size() != 6 && f.size() != 7)) {
+      lines_.fail("expected 'NVM_V3' or 'NVM_V3 FixedK fx cx fy cy [r]' on the header line, got '" +
+                  header.substr(0, 60) + "'");
+    }
+    NvmFixedK k;
+    k.fx = f.to_finite_double(2, "FixedK fx");
+    k.cx = f.to_finite_double(3, "FixedK cx");
+    k.fy = f.to_finite_double(4, "FixedK fy");
+    k.cy = f.to_finite_double(5, "FixedK cy");
+    if (!(k.fx > 0)) f.fail_field(2, "a positive focal length fx");
+    if (!(k.fy > 0)) f.fail_field(4, "a positive focal length fy");
+    if (f.size() == 7) k.r = f.to_finite_double(6, "FixedK r");
+    file_.fixed_k = k;
+  }
+
+  void read_model(std::uint64_t num_cameras) {
+    const std::size_t model_index = file_.models.size();
+    const std::string model_name = "model " + std::to_string(model_index);
+    check_count(num_cameras, kMinCameraLineBytes, model_name + ": camera");
+    if (num_cameras >= kInvalidImageId) {
+      lines_.fail(model_name + ": camera count " + std::to_string(num_cameras) +
+                  " exceeds the image ids available (below 4294967295)");
+    }
+    NvmModel model;
+    model.line = lines_.line_number();
+    principal_points_.clear();
+    Scene& scene = model.scene;
+    scene.source.cameras.path = scene.source.images.path = scene.source.points3D.path = path_;
+
+    for (std::uint64_t i = 0; i < num_cameras; ++i) {
+      if (!next_line_skipping(/*comments=*/false)) {
+        fail_at_end("camera line " + std::to_string(i + 1) + " of " + std::to_string(num_cameras) +
+                    " of " + model_name + " (name f qw qx qy qz cx cy cz r 0)");
+      }
+      read_camera(static_cast<image_t>(i + 1), model);
+    }
+
+    if (!next_line_skipping(/*comments=*/true)) {
+      fail_at_end("the point count of " + model_name);
+    }
+    const TextFields f(lines_);
+    if (f.size() != 1) {
+      f.fail("expected the point count of " + model_name + " (one integer), got " +
+             std::to_string(f.size()) + " fields");
+    }
+    const std::uint64_t num_points = f.to_uint64(0, "the point count");
+    if (num_points == kInvalidPoint3DId) f.fail_field(0, "a point count below 2^64 - 1");
+    check_count(num_points, kMinPointLineBytes, model_name + ": point");
+    for (std::uint64_t j = 0; j < num_points; ++j) {
+      if (!next_line_skipping(/*comments=*/false)) {
+        fail_at_end("point line " + std::to_string(j + 1) + " of " + std::to_string(num_points) +
+                    " of " + model_name + " (x y z r g b n (img feat mx my)*n)");
+      }
+      read_point(j + 1, num_cameras, model);
+    }
+    file_.models.push_back(std::move(model));
+  }
+
+  void read_camera(image_t id, NvmModel& model) {
+    static const char* const kLayout = "name f qw qx qy qz cx cy cz r 0";
+    const TextFields f(lines_);
+    if (f.size() < 11) {
+      f.fail("expected a camera line (" + std::string(kLayout) + "): at least 11 fields, got " +
+             std::to_string(f.size()));
+    }
+    const std::size_t n0 = f.size() - 10;  // the first of the ten numbers
+    const std::string& line = lines_.line();
+    std::string_view name(line.data(), static_cast<std::size_t>(f[n0].data() - line.data()));
+    if (name.substr(0, 3) == "\xEF\xBB\xBF") name.remove_prefix(3);
+    name = trim(name);
+
+    const double focal = f.to_finite_double(n0, "the focal length f");
+    if (!(focal > 0)) f.fail_field(n0, "a positive focal length f");
+    Image image;
+    image.id = id;
+    image.camera_id = id;
+    image.name = std::string(name);
+    static const char* const kQ[4] = {"qw", "qx", "qy", "qz"};
+    for (int i = 0; i < 4; ++i) image.q[i] = f.to_finite_double(n0 + 1 + i, kQ[i]);
+    if (image.q[0] == 0 && image.q[1] == 0 && image.q[2] == 0 && image.q[3] == 0) {
+      f.fail("quaternion qw qx qy qz is zero; expected a rotation");
+    }
+    static const char* const kC[3] = {"the centre cx", "the centre cy", "the centre cz"};
+    Eigen::Vector3d centre;
+    for (int i = 0; i < 3; ++i) centre[i] = f.to_finite_double(n0 + 5 + i, kC[i]);
+    const double r = f.to_finite_double(n0 + 8, "the radial distortion r");
+    f.to_finite_double(n0 + 9, "the number 0 that ends a camera line");
+    image.set_centre(centre);
+
+    Camera camera;
+    camera.id = id;
+    const auto size = options_.image_sizes.find(image.name);
+    if (size != options_.image_sizes.end()) {
+      camera.width = size->second.first;
+      camera.height = size->second.second;
+    }
+    double cx = 0, cy = 0;
+    if (file_.fixed_k) {
+      cx = file_.fixed_k->cx;
+      cy = file_.fixed_k->cy;
+    } else if (size != options_.image_sizes.end()) {
+      cx = 0.5 * static_cast<double>(camera.width);
+      cy = 0.5 * static_cast<double>(camera.height);
+    } else {
+      model.images_without_principal_point.push_back(id);
+    }
+    const double k = -r;
+    if (file_.fixed_k && file_.fixed_k->fx != file_.fixed_k->fy) {
+      camera.model = CameraModelId::kOpenCV;
+      camera.params = {file_.fixed_k->fx, file_.fixed_k->fy, cx, cy, k, 0, 0, 0};
+    } else {
+      camera.model = CameraModelId::kSimpleRadial;
+      camera.params = {file_.fixed_k ? file_.fixed_k->fx : focal, cx, cy, k};
+    }
+    principal_points_[id] = Eigen::Vector2d(cx, cy);
+
+    Scene& scene = model.scene;
+    const std::uint64_t here = lines_.line_number();
+    scene.source.cameras.records.push_back({id, here, here});
+    scene.source.images.records.push_back({id, here, here});
+    scene.cameras.emplace(id, std::move(camera));
+    scene.images.emplace(id, std::move(image));
+    model.feature_indices[id];
+  }
+
+  void read_point(point3D_t id, std::uint64_t num_cameras, NvmModel& model) {
+    static const char* const kLayout = "x y z r g b n (img feat mx my)*n";
+    const TextFields f(lines_);
+    f.expect_at_least(7, kLayout);
+    const std::uint64_t n = f.to_uint64(6, "the measurement count n");
+    const std::size_t rest = f.size() - 7;
+    if (n > rest / 4 || rest != 4 * n) {
+      f.fail("expected " + std::string(kLayout) + " with n = " + std::to_string(n) +
+             ": 7 + 4n fields, got " + std::to_string(f.size()));
+    }
+    Point3D point;
+    point.id = id;
+    static const char* const kX[3] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) point.xyz[i] = f.to_finite_double(i, kX[i]);
+    static const char* const kRgb[3] = {"r", "g", "b"};
+    for (int i = 0; i < 3; ++i) point.rgb[i] = f.to_uint8(3 + i, kRgb[i]);
+    point.error = -1;
+
+    Scene& scene = model.scene;
+    point.track.reserve(static_cast<std::size_t>(n));  // bounded by the fields on the line
+    for (std::size_t m = 0; m < n; ++m) {
+      const std::size_t b = 7 + 4 * m;
+      const std::uint64_t cam = f.to_uint64(b, "a camera index (img)");
+      if (cam >= num_cameras) {
+        f.fail_field(b, "a camera index below " + std::to_string(num_cameras) +
+                            " (0-based; the model has " + std::to_string(num_cameras) +
+                            " cameras)");
+      }
+      const std::uint64_t feature = f.to_uint64(b + 1, "a feature index (feat)");
+      Eigen::Vector2d xy(f.to_finite_double(b + 2, "mx"), f.to_finite_double(b + 3, "my"));
+      const image_t image_id = static_cast<image_t>(cam + 1);
+      if (options_.measurement_origin == NvmMeasurementOrigin::kPrincipalPoint) {
+        xy += principal_points_.at(image_id);
+      }
+      Image& image = scene.images.at(image_id);
+      if (image.points2D.size() >= std::numeric_limits<point2D_t>::max()) {
+        f.fail_field(b, "at most 2^32 - 1 observations per image");
+      }
+      Point2D p;
+      p.xy = xy;
+      p.point3D_id = id;
+      point.track.push_back({image_id, static_cast<point2D_t>(image.points2D.size())});
+      image.points2D.push_back(p);
+      model.feature_indices[image_id].push_back(feature);
+    }
+    const std::uint64_t here = lines_.line_number();
+    scene.source.points3D.records.push_back({id, here, here});
+    scene.points3D.emplace(id, std::move(point));
+  }
+
+  // After the "0" that ends the models: '#' comments, then "K i1 .. iK" (model indices).
+  void read_ply_section() {
+    if (!next_line_skipping(/*comments=*/true)) return;
+    const TextFields f(lines_);
+    const std::uint64_t k = f.to_uint64(0, "the number of PLY files");
+    if (k != f.size() - 1) {
+      f.fail("expected the PLY list 'K i1 .. iK' with K = " + std::to_string(k) + ": " +
+             std::to_string(k + 1) + " fields, got " + std::to_string(f.size()));
+    }
+    for (std::size_t i = 1; i < f.size(); ++i) {
+      const std::uint64_t m = f.to_uint64(i, "a model index");
+      if (m >= file_.models.size()) {
+        f.fail_field(i, "a model index below " + std::to_string(file_.models.size()) +
+                            " (the file has " + std::to_string(file_.models.size()) + " models)");
+      }
+      file_.ply_models.push_back(static_cast<std::size_t>(m));
+    }
+    if (next_line_skipping(/*comments=*/true)) {
+      lines_.fail("expected the end of the file after the PLY list, got more data");
+    }
+  }
+
+  std::istream& in_;
+  std::string path_;
+  const NvmReadOptions& options_;
+  LineReader lines_;
+  NvmFile file_;
+  std::map<image_t, Eigen::Vector2d> principal_points_;  // of the model being read
+};
+
+}  // namespace
+
+std::optional<std::size_t> NvmFile::largest_model() const {
+  std::optional<std::size_t> best;
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    if (!best || models[i].scene.images.size() > models[*best].scene.images.size()) best = i;
+  }
+  return best;
+}
+
+NvmFile read_nvm(std::istream& in, const std::string& path, const NvmReadOptions& options) {
+  NvmParser parser(in, path, options);
+  return parser.parse();
+}
+
+NvmFile read_nvm(const std::filesystem::path& path, const NvmReadOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path.string(), "cannot open the file");
+  return read_nvm(in, path.string(), options);
+}
+
+NvmModel read_nvm_model(const std::filesystem::path& path, const NvmReadOptions& options,
+                        std::size_t index) {
+  NvmFile file = read_nvm(path, options);
+  if (index >= file.models.size()) {
+    throw FormatError(path.string(), "has " + std::to_string(file.models.size()) +
+                                         " models; model " + std::to_string(index) +
+                                         " was asked for");
+  }
+  return std::move(file.models[index]);
+}
+
+}  // namespace geomloss::sfm
