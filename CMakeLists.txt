@@ -22,6 +22,7 @@ endif()
 
 add_subdirectory(libgeomloss)
 add_subdirectory(sfm_io)
+add_subdirectory(sfm_io/synthetic)
 add_subdirectory(apps)
 
 if(GEOMLOSS_BUILD_TESTS)

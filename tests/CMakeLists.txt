@@ -12,3 +12,4 @@ endfunction()
 
 add_subdirectory(libgeomloss)
 add_subdirectory(sfm_io)
+add_subdirectory(synthetic)

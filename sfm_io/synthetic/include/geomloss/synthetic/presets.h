@@ -1,0 +1,61 @@
+// Ready-made synthetic worlds with their camera trajectories and scene points.
+//
+// Both worlds are metric, right-handed, z up (the ground / floor is z = 0); the cameras use
+// COLMAP's frame (see types.h).
+//
+// "street" (like Cambridge Landmarks): a square 100 m x 50 m, x in [-50, 50] along the
+//   street, y in [-25, 25] across it, lined on all four sides by buildings of 8-22 m with
+//   brick, plaster and stone facades, windows, shop fronts and posters; paved ground with an
+//   asphalt road along y in [-4, 4] and zebra crossings; pillars, lamp posts, kiosks, benches,
+//   planters, vans and a fountain. Cameras at eye height (1.6 m, with walking bob) walk along
+//   paths parallel to the street and across it, looking mostly along and across the street.
+//   Training paths run along y = -14, +13, -8 and across at x = -20, +20; test paths along
+//   y = -11, +9.5 and +16 (at least 1.5 m from every training path). Pedestrians (cylinders)
+//   walk around the square.
+// "room" (like 7-Scenes): a room 4 m x 3 m x 2.5 m, x in [0, 4], y in [0, 3], z in [0, 2.5],
+//   with papered walls, posters, a window, a door, a whiteboard, a wooden floor, a tiled
+//   ceiling, a desk with a monitor, a bookshelf, a cabinet, a chair, a wall shelf and
+//   cardboard boxes; one wall is exposed brick.
+//   Hand-held trajectories (smooth wandering inside x in [0.9, 3.1], y in [0.8, 1.7],
+//   z in [1.1, 1.7], looking around at the walls and furniture, with hand shake); each
+//   sequence its own path. Occluders: a person pacing by the door and a robot vacuum.
+//
+// Sequences: training ones first, then the test ones; each has its own Lighting (identity for
+// the first training sequence), drawn from the seed. Frame::index counts over all sequences.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "geomloss/synthetic/scene.h"
+#include "geomloss/synthetic/types.h"
+#include "geomloss/synthetic/visibility.h"
+
+namespace geomloss::synthetic {
+
+struct PresetOptions {
+  std::uint64_t seed = 1;
+  int frames_per_sequence = 0;  // 0: the preset's default (street 64, room 64)
+  int train_sequences = 0;      // 0: default (street 5, room 4); at most the preset's paths
+  int test_sequences = 0;       // 0: default (street 3, room 2)
+  double texel_scale = 1.0;     // multiplies the preset's texture resolution (speed vs detail)
+  int num_points = 0;           // 0: default (street 30000, room 5000)
+  int threads = 0;              // for painting and point sampling; does not change the result
+};
+
+struct SyntheticDataset {
+  std::string name;
+  Scene scene;
+  std::vector<ScenePoint> points;
+  std::vector<Sequence> sequences;  // training first, then test
+  Camera camera;                    // 160 x 120, 60 degrees horizontal field of view
+};
+
+SyntheticDataset make_street(const PresetOptions& options = {});
+SyntheticDataset make_room(const PresetOptions& options = {});
+// "street" or "room"; throws std::invalid_argument naming the accepted names otherwise.
+SyntheticDataset make_preset(const std::string& name, const PresetOptions& options = {});
+std::vector<std::string> preset_names();
+
+}  // namespace geomloss::synthetic

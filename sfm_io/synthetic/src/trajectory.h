@@ -1,0 +1,89 @@
+// Smooth random functions of time for the camera trajectories, and frame assembly.
+#pragma once
+
+#include <cmath>
+#include <functional>
+#include <vector>
+
+#include "geomloss/synthetic/random.h"
+#include "geomloss/synthetic/types.h"
+
+namespace geomloss::synthetic::detail {
+
+constexpr double kPi = 3.14159265358979323846;
+inline double deg(double d) { return d * kPi / 180.0; }
+
+// A sum of three sinusoids with random frequencies around `frequency` (Hz) and random
+// phases; its values stay within [-amplitude, amplitude].
+struct SmoothNoise {
+  double amp[3] = {0, 0, 0}, freq[3] = {0, 0, 0}, phase[3] = {0, 0, 0};
+
+  static SmoothNoise make(Rng& rng, double amplitude, double frequency) {
+    SmoothNoise n;
+    const double w[3] = {0.55, 0.3, 0.15};
+    for (int k = 0; k < 3; ++k) {
+      n.amp[k] = amplitude * w[k];
+      n.freq[k] = frequency * (k + 1) * rng.uniform(0.7, 1.3);
+      n.phase[k] = rng.uniform(0, 2 * kPi);
+    }
+    return n;
+  }
+  double operator()(double t) const {
+    double s = 0;
+    for (int k = 0; k < 3; ++k) s += amp[k] * std::sin(2 * kPi * freq[k] * t + phase[k]);
+    return s;
+  }
+};
+
+// Values held at keyframes every `period` seconds and blended with a smoothstep over the last
+// `blend` fraction of each period.
+struct Keyframes {
+  double period = 1, blend = 0.4;
+  std::vector<double> values;
+
+  double operator()(double t) const {
+    if (values.empty()) return 0;
+    const double x = std::max(0.0, t / period);
+    const auto k = static_cast<std::size_t>(std::floor(x));
+    const double f = x - std::floor(x);
+    const double a = values[std::min(k, values.size() - 1)];
+    const double b = values[std::min(k + 1, values.size() - 1)];
+    if (f < 1 - blend) return a;
+    double s = (f - (1 - blend)) / blend;
+    s = s * s * (3 - 2 * s);
+    return a + (b - a) * s;
+  }
+};
+
+inline Lighting random_lighting(Rng& rng) {
+  Lighting l;
+  l.gain = rng.uniform(0.75, 1.25);
+  l.gamma = rng.uniform(0.8, 1.25);
+  for (double& c : l.cast) c = rng.uniform(0.9, 1.1);
+  return l;
+}
+
+// Frames at times (i + 0.5) * duration / n of the trajectory pose(t), t in seconds from the
+// sequence start; frame.time adds `time_offset` (the sequence's clock on the scene's time line).
+inline std::vector<Frame> sample_frames(const std::function<Pose(double)>& pose, double duration, int n,
+                                        double exposure_s, double time_offset, int sequence, int first_index,
+                                        const Lighting& lighting) {
+  std::vector<Frame> frames;
+  frames.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double t = (i + 0.5) * duration / n;
+    Frame f;
+    f.index = first_index + i;
+    f.sequence = sequence;
+    f.time = time_offset + t;
+    f.exposure_s = exposure_s;
+    f.pose = pose(t);
+    f.exposure_start = pose(t - 0.5 * exposure_s);
+    f.exposure_end = pose(t + 0.5 * exposure_s);
+    f.lighting = lighting;
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+}  // namespace geomloss::synthetic::detail

@@ -1,0 +1,187 @@
+// The presets' layout, trajectories and scene points.
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "synthetic_test_util.h"
+
+namespace gs = geomloss::synthetic;
+using namespace synthetic_test;
+
+namespace {
+
+double yaw_deg(const gs::Pose& p) {
+  const Eigen::Vector3d forward = rotation_of(p).row(2).transpose();  // optical axis in the world
+  return std::atan2(forward.y(), forward.x()) * 180.0 / M_PI;
+}
+
+void expect_points_on_their_surfaces(const gs::SyntheticDataset& ds) {
+  for (const auto& p : ds.points) {
+    ASSERT_GE(p.surface, 0);
+    const gs::Rect& r = ds.scene.surfaces()[static_cast<std::size_t>(p.surface)].rect;
+    ASSERT_EQ(p.position[r.axis], r.offset);
+    ASSERT_GE(p.position[r.u_axis], r.u0);
+    ASSERT_LE(p.position[r.u_axis], r.u1);
+    ASSERT_GE(p.position[r.v_axis], r.v0);
+    ASSERT_LE(p.position[r.v_axis], r.v1);
+  }
+}
+
+void expect_cameras_in_free_space(const gs::SyntheticDataset& ds, double clearance) {
+  const Eigen::Vector3d dirs[6] = {Eigen::Vector3d::UnitX(),  -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                   -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(),  -Eigen::Vector3d::UnitZ()};
+  for (const auto& f : all_frames(ds)) {
+    for (const auto& d : dirs) {
+      const gs::RayHit h = ds.scene.intersect(f.pose.centre, d);
+      ASSERT_TRUE(!h.hit() || h.t > clearance) << "camera " << f.index << " at " << f.pose.centre.transpose()
+                                               << " is " << h.t << " m from surface " << h.surface;
+    }
+  }
+}
+
+void expect_frames_well_formed(const gs::SyntheticDataset& ds) {
+  int index = 0;
+  for (std::size_t s = 0; s < ds.sequences.size(); ++s) {
+    for (const auto& f : ds.sequences[s].frames) {
+      ASSERT_EQ(f.index, index++);
+      ASSERT_EQ(f.sequence, static_cast<int>(s));
+      const double qn = std::sqrt(f.pose.q[0] * f.pose.q[0] + f.pose.q[1] * f.pose.q[1] + f.pose.q[2] * f.pose.q[2] +
+                                  f.pose.q[3] * f.pose.q[3]);
+      ASSERT_NEAR(qn, 1.0, 1e-12);
+      ASSERT_GE(f.pose.q[0], 0.0);
+      // The exposure brackets the pose.
+      ASSERT_LT((f.exposure_start.centre - f.pose.centre).norm(), 0.1);
+      ASSERT_LT((f.exposure_end.centre - f.pose.centre).norm(), 0.1);
+      ASSERT_GT(f.exposure_s, 0.0);
+    }
+  }
+}
+
+TEST(SyntheticPresets, StreetLayout) {
+  const auto& ds = small_street();
+  EXPECT_EQ(ds.name, "street");
+  EXPECT_EQ(ds.camera.width, 160);
+  EXPECT_EQ(ds.camera.height, 120);
+  // About 100 m x 50 m of square inside the facades.
+  EXPECT_LE(ds.scene.bounds_min().x(), -50);
+  EXPECT_GE(ds.scene.bounds_max().x(), 50);
+  EXPECT_NEAR(ds.scene.bounds_min().z(), 0, 1e-12);
+  EXPECT_GE(ds.points.size(), 20000u);  // tens of thousands
+  expect_points_on_their_surfaces(ds);
+  expect_frames_well_formed(ds);
+  expect_cameras_in_free_space(ds, 0.5);
+  ASSERT_EQ(ds.sequences.size(), 8u);
+  int train = 0, test = 0;
+  for (const auto& s : ds.sequences) (s.test ? test : train)++;
+  EXPECT_EQ(train, 5);
+  EXPECT_EQ(test, 3);
+  EXPECT_GE(ds.scene.occluders().size(), 10u);
+}
+
+TEST(SyntheticPresets, StreetCamerasWalkAtEyeHeightLookingAlongAndAcrossOnSeparatePaths) {
+  const auto& ds = small_street();
+  std::vector<Eigen::Vector3d> train;
+  int aligned = 0, frames = 0;
+  for (const auto& s : ds.sequences) {
+    for (const auto& f : s.frames) {
+      ASSERT_GT(f.pose.centre.z(), 1.45);
+      ASSERT_LT(f.pose.centre.z(), 1.8);
+      const double yaw = yaw_deg(f.pose);
+      double m = std::fmod(std::abs(yaw), 90.0);
+      m = std::min(m, 90.0 - m);
+      aligned += m < 30.0;
+      ++frames;
+      if (!s.test) train.push_back(f.pose.centre);
+    }
+  }
+  EXPECT_GT(static_cast<double>(aligned) / frames, 0.75) << "looking along or across the street";
+  // Test frames lie on other paths: far from every training frame, except where a test path
+  // crosses one of the transverse training paths.
+  int near = 0, test_frames = 0;
+  for (const auto& s : ds.sequences) {
+    if (!s.test) continue;
+    for (const auto& f : s.frames) {
+      double best = 1e9;
+      for (const auto& c : train) best = std::min(best, (c - f.pose.centre).head<2>().norm());
+      near += best < 1.0;
+      ++test_frames;
+    }
+  }
+  EXPECT_LT(static_cast<double>(near) / test_frames, 0.1);
+}
+
+TEST(SyntheticPresets, RoomLayoutAndHandHeldSequences) {
+  const auto& ds = small_room();
+  EXPECT_EQ(ds.name, "room");
+  EXPECT_NEAR(ds.scene.bounds_min().x(), 0, 1e-12);
+  EXPECT_NEAR(ds.scene.bounds_max().x(), 4, 1e-12);
+  EXPECT_NEAR(ds.scene.bounds_max().y(), 3, 1e-12);
+  EXPECT_NEAR(ds.scene.bounds_max().z(), 2.5, 1e-12);
+  EXPECT_GE(ds.points.size(), 2000u);
+  expect_points_on_their_surfaces(ds);
+  expect_frames_well_formed(ds);
+  expect_cameras_in_free_space(ds, 0.3);
+  ASSERT_EQ(ds.sequences.size(), 6u);
+  for (const auto& f : all_frames(ds)) {
+    ASSERT_GE(f.pose.centre.x(), 0.85);
+    ASSERT_LE(f.pose.centre.x(), 3.15);
+    ASSERT_GE(f.pose.centre.y(), 0.75);
+    ASSERT_LE(f.pose.centre.y(), 1.75);
+    ASSERT_GE(f.pose.centre.z(), 1.05);
+    ASSERT_LE(f.pose.centre.z(), 1.75);
+  }
+  // Sequences are distinct trajectories: no two start at the same place or view.
+  std::set<std::pair<long, long>> starts;
+  for (const auto& s : ds.sequences) {
+    starts.insert({std::lround(s.frames[0].pose.centre.x() * 100), std::lround(yaw_deg(s.frames[0].pose))});
+  }
+  EXPECT_EQ(starts.size(), ds.sequences.size());
+  // Hand-held: the camera moves at walking-in-a-room speeds (under 0.5 m/s between frames).
+  for (const auto& s : ds.sequences) {
+    for (std::size_t k = 1; k < s.frames.size(); ++k) {
+      const double dt = s.frames[k].time - s.frames[k - 1].time;
+      ASSERT_LT((s.frames[k].pose.centre - s.frames[k - 1].pose.centre).norm() / dt, 0.5);
+    }
+  }
+}
+
+TEST(SyntheticPresets, PresetNames) {
+  EXPECT_EQ(gs::preset_names(), (std::vector<std::string>{"street", "room"}));
+  try {
+    gs::make_preset("forest");
+    FAIL() << "expected an exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("forest"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("street, room"), std::string::npos);
+  }
+}
+
+TEST(SyntheticPresets, PointsSitOnTextureCorners) {
+  // A point's neighbourhood on its texture has contrast: the colours around it differ.
+  const auto& ds = small_room();
+  int contrasted = 0;
+  for (const auto& p : ds.points) {
+    const gs::Surface& s = ds.scene.surfaces()[static_cast<std::size_t>(p.surface)];
+    const gs::Texture& t = ds.scene.textures()[static_cast<std::size_t>(s.texture)];
+    const gs::Rect& r = s.rect;
+    const double a = r.s_flip ? r.u1 - p.position[r.u_axis] : p.position[r.u_axis] - r.u0;
+    const double b = r.t_flip ? r.v1 - p.position[r.v_axis] : p.position[r.v_axis] - r.v0;
+    float lo = 1, hi = 0;
+    for (int dj = -3; dj <= 3; ++dj) {
+      for (int di = -3; di <= 3; ++di) {
+        float c[3];
+        t.sample_level(0, static_cast<float>(a * t.scale_s + di), static_cast<float>(b * t.scale_t + dj), c);
+        const float l = 0.3f * c[0] + 0.6f * c[1] + 0.1f * c[2];
+        lo = std::min(lo, l);
+        hi = std::max(hi, l);
+      }
+    }
+    contrasted += hi - lo > 0.08f;
+  }
+  EXPECT_GT(static_cast<double>(contrasted) / ds.points.size(), 0.8);
+}
+
+}  // namespace
