@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   geomloss::apps::add_inspect_command(app);
   geomloss::apps::add_convert_command(app);
+  geomloss::apps::add_import_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

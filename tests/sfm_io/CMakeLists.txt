@@ -26,3 +26,31 @@ geomloss_add_test(sfm_nvm_io_test
 geomloss_add_test(sfm_bundler_io_test
   SOURCES bundler_io_test.cpp
   LIBS geomloss_sfm)
+
+# Dataset directory, visibility, Cambridge Landmarks, 7-Scenes and `geomloss import`.
+# Suites holding real-data tests are labelled realdata; those tests skip unless
+# GEOMLOSS_REALDATA is set (the rest of each suite always runs).
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+geomloss_add_test(sfm_dataset_test
+  SOURCES dataset_test.cpp
+  LIBS geomloss_sfm ${OpenCV_LIBS}
+  LABELS realdata)
+geomloss_add_test(sfm_visibility_test
+  SOURCES visibility_test.cpp
+  LIBS geomloss_sfm)
+geomloss_add_test(sfm_cambridge_test
+  SOURCES cambridge_test.cpp
+  LIBS geomloss_sfm ${OpenCV_LIBS}
+  LABELS realdata)
+geomloss_add_test(sfm_sevenscenes_test
+  SOURCES seven_scenes_test.cpp
+  LIBS geomloss_sfm ${OpenCV_LIBS})
+geomloss_add_test(sfm_import_cli_test
+  SOURCES import_cli_test.cpp
+  LIBS geomloss_sfm
+  LABELS realdata)
+target_compile_definitions(sfm_import_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
+add_dependencies(sfm_import_cli_test geomloss)
+foreach(t sfm_dataset_test sfm_cambridge_test sfm_sevenscenes_test)
+  target_include_directories(${t} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endforeach()
