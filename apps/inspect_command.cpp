@@ -1,5 +1,6 @@
 // `geomloss inspect MODEL`: the numbers `colmap model_analyzer` prints, with the same labels
 // and formatting, then extents and visible points per image; `--json` for scripts.
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -8,16 +9,70 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "geomloss/sfm/bundler_io.h"
 #include "geomloss/sfm/colmap_io.h"
+#include "geomloss/sfm/nvm_io.h"
 #include "geomloss/sfm/scene_statistics.h"
 
 namespace geomloss::apps {
 namespace {
 
+namespace fs = std::filesystem;
+
 struct InspectOptions {
   std::string model;
+  std::string list;
+  std::string nvm_origin = "principal";
   bool json = false;
 };
+
+struct LoadedModel {
+  sfm::Scene scene;
+  std::string format;
+  std::size_t unregistered = 0;  // Bundler cameras without a pose
+};
+
+// MODEL is a COLMAP folder, an .nvm file, or a Bundler .out file (list.txt, or the
+// `<stem>.list.txt` COLMAP's exporter writes, beside it, or --list).
+LoadedModel load_model(const InspectOptions& options) {
+  const fs::path path(options.model);
+  LoadedModel loaded;
+  if (fs::is_directory(path)) {
+    loaded.scene = sfm::read_colmap_model(path);
+    loaded.format = "colmap";
+  } else if (path.extension() == ".nvm") {
+    sfm::NvmReadOptions read_options;
+    if (options.nvm_origin == "topleft") {
+      read_options.measurement_origin = sfm::NvmMeasurementOrigin::kTopLeft;
+    }
+    loaded.scene = sfm::read_nvm_model(path, read_options).scene;
+    loaded.format = "nvm";
+  } else if (path.extension() == ".out") {
+    fs::path list = options.list;
+    if (list.empty()) {
+      std::string stem = path.stem().string();  // bundle.bundle.out -> bundle.bundle
+      const auto dot = stem.find('.');
+      for (const fs::path& candidate :
+           {path.parent_path() / "list.txt",
+            path.parent_path() / (stem.substr(0, dot) + ".list.txt")}) {
+        if (fs::is_regular_file(candidate)) {
+          list = candidate;
+          break;
+        }
+      }
+    }
+    sfm::BundlerModel model = sfm::read_bundler(path, list);
+    loaded.unregistered = model.unregistered.size();
+    loaded.scene = std::move(model.scene);
+    loaded.format = "bundler";
+  } else if (!fs::exists(path)) {
+    throw sfm::FormatError(options.model, "no such file or folder");
+  } else {
+    throw sfm::FormatError(options.model,
+                           "expected a COLMAP model folder, an .nvm file or a Bundler .out file");
+  }
+  return loaded;
+}
 
 nlohmann::json extent_json(const sfm::Extent& e) {
   if (e.empty) return nullptr;
@@ -35,11 +90,13 @@ std::string extent_text(const sfm::Extent& e) {
 }
 
 void run_inspect(const InspectOptions& options) {
-  const sfm::Scene scene = sfm::read_colmap_model(options.model);
-  const sfm::SceneStatistics s = sfm::compute_statistics(scene);
+  const LoadedModel loaded = load_model(options);
+  sfm::SceneStatistics s = sfm::compute_statistics(loaded.scene);
+  s.images += loaded.unregistered;
   if (options.json) {
     nlohmann::json j = {
         {"model", options.model},
+        {"format", loaded.format},
         {"cameras", s.cameras},
         {"images", s.images},
         {"registered_images", s.registered_images},
@@ -81,8 +138,15 @@ void add_inspect_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "inspect", "Print a model's summary (as `colmap model_analyzer`), extents and visibility");
   cmd->add_option("MODEL", options->model,
-                  "COLMAP model folder (cameras/images/points3D as .bin or .txt)")
+                  "COLMAP model folder (cameras/images/points3D as .bin or .txt), a VisualSFM "
+                  ".nvm file (first model) or a Bundler .out file")
       ->required();
+  cmd->add_option("--list", options->list,
+                  "Bundler list.txt (default: list.txt or <stem>.list.txt beside the .out)");
+  cmd->add_option("--nvm-origin", options->nvm_origin,
+                  "NVM measurement origin: principal (VisualSFM) or topleft (COLMAP's export)")
+      ->check(CLI::IsMember({"principal", "topleft"}))
+      ->capture_default_str();
   cmd->add_flag("--json", options->json, "Print one JSON object instead of text");
   cmd->callback([options] { run_inspect(*options); });
 }
