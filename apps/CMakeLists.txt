@@ -7,6 +7,7 @@ add_executable(geomloss
   main.cpp
   inspect_command.cpp
   convert_command.cpp
+  model_source.cpp
   import_command.cpp
 )
 target_link_libraries(geomloss PRIVATE geomloss_sfm CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)

@@ -1,4 +1,5 @@
-// `geomloss convert --input MODEL --out MODEL2 --to colmap-bin|colmap-txt`.
+// `geomloss convert --input MODEL --out MODEL2 --to colmap-bin|colmap-txt`: MODEL may be any
+// format `inspect` reads; the output is a COLMAP model folder.
 #include <iostream>
 #include <map>
 #include <memory>
@@ -8,18 +9,19 @@
 
 #include "commands.h"
 #include "geomloss/sfm/colmap_io.h"
+#include "model_source.h"
 
 namespace geomloss::apps {
 namespace {
 
 struct ConvertOptions {
-  std::string input;
+  ModelSource input;
   std::string out;
   sfm::ColmapFormat to = sfm::ColmapFormat::kBinary;
 };
 
 void run_convert(const ConvertOptions& options) {
-  const sfm::Scene scene = sfm::read_colmap_model(options.input);
+  const sfm::Scene scene = load_model(options.input).scene;
   sfm::write_colmap_model(scene, options.out, options.to);
   std::cerr << fmt::format("geomloss convert: wrote {} cameras, {} images, {} points to {} ({})\n",
                            scene.cameras.size(), scene.images.size(), scene.points3D.size(),
@@ -32,8 +34,7 @@ void run_convert(const ConvertOptions& options) {
 void add_convert_command(CLI::App& app) {
   auto options = std::make_shared<ConvertOptions>();
   CLI::App* cmd = app.add_subcommand("convert", "Convert a model between formats");
-  cmd->add_option("--input", options->input, "Input COLMAP model folder (.bin or .txt)")
-      ->required();
+  add_model_source_options(*cmd, options->input, "--input");
   cmd->add_option("--out", options->out, "Output folder (created if missing)")->required();
   const std::map<std::string, sfm::ColmapFormat> formats = {
       {"colmap-bin", sfm::ColmapFormat::kBinary}, {"colmap-txt", sfm::ColmapFormat::kText}};

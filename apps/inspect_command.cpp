@@ -1,6 +1,5 @@
 // `geomloss inspect MODEL`: the numbers `colmap model_analyzer` prints, with the same labels
 // and formatting, then extents and visible points per image; `--json` for scripts.
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -9,70 +8,16 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "geomloss/sfm/bundler_io.h"
-#include "geomloss/sfm/colmap_io.h"
-#include "geomloss/sfm/nvm_io.h"
+#include "model_source.h"
 #include "geomloss/sfm/scene_statistics.h"
 
 namespace geomloss::apps {
 namespace {
 
-namespace fs = std::filesystem;
-
 struct InspectOptions {
-  std::string model;
-  std::string list;
-  std::string nvm_origin = "principal";
+  ModelSource source;
   bool json = false;
 };
-
-struct LoadedModel {
-  sfm::Scene scene;
-  std::string format;
-  std::size_t unregistered = 0;  // Bundler cameras without a pose
-};
-
-// MODEL is a COLMAP folder, an .nvm file, or a Bundler .out file (list.txt, or the
-// `<stem>.list.txt` COLMAP's exporter writes, beside it, or --list).
-LoadedModel load_model(const InspectOptions& options) {
-  const fs::path path(options.model);
-  LoadedModel loaded;
-  if (fs::is_directory(path)) {
-    loaded.scene = sfm::read_colmap_model(path);
-    loaded.format = "colmap";
-  } else if (path.extension() == ".nvm") {
-    sfm::NvmReadOptions read_options;
-    if (options.nvm_origin == "topleft") {
-      read_options.measurement_origin = sfm::NvmMeasurementOrigin::kTopLeft;
-    }
-    loaded.scene = sfm::read_nvm_model(path, read_options).scene;
-    loaded.format = "nvm";
-  } else if (path.extension() == ".out") {
-    fs::path list = options.list;
-    if (list.empty()) {
-      std::string stem = path.stem().string();  // bundle.bundle.out -> bundle.bundle
-      const auto dot = stem.find('.');
-      for (const fs::path& candidate :
-           {path.parent_path() / "list.txt",
-            path.parent_path() / (stem.substr(0, dot) + ".list.txt")}) {
-        if (fs::is_regular_file(candidate)) {
-          list = candidate;
-          break;
-        }
-      }
-    }
-    sfm::BundlerModel model = sfm::read_bundler(path, list);
-    loaded.unregistered = model.unregistered.size();
-    loaded.scene = std::move(model.scene);
-    loaded.format = "bundler";
-  } else if (!fs::exists(path)) {
-    throw sfm::FormatError(options.model, "no such file or folder");
-  } else {
-    throw sfm::FormatError(options.model,
-                           "expected a COLMAP model folder, an .nvm file or a Bundler .out file");
-  }
-  return loaded;
-}
 
 nlohmann::json extent_json(const sfm::Extent& e) {
   if (e.empty) return nullptr;
@@ -90,12 +35,12 @@ std::string extent_text(const sfm::Extent& e) {
 }
 
 void run_inspect(const InspectOptions& options) {
-  const LoadedModel loaded = load_model(options);
+  const LoadedModel loaded = load_model(options.source);
   sfm::SceneStatistics s = sfm::compute_statistics(loaded.scene);
   s.images += loaded.unregistered;
   if (options.json) {
     nlohmann::json j = {
-        {"model", options.model},
+        {"model", options.source.path},
         {"format", loaded.format},
         {"cameras", s.cameras},
         {"images", s.images},
@@ -137,16 +82,7 @@ void add_inspect_command(CLI::App& app) {
   auto options = std::make_shared<InspectOptions>();
   CLI::App* cmd = app.add_subcommand(
       "inspect", "Print a model's summary (as `colmap model_analyzer`), extents and visibility");
-  cmd->add_option("MODEL", options->model,
-                  "COLMAP model folder (cameras/images/points3D as .bin or .txt), a VisualSFM "
-                  ".nvm file (first model) or a Bundler .out file")
-      ->required();
-  cmd->add_option("--list", options->list,
-                  "Bundler list.txt (default: list.txt or <stem>.list.txt beside the .out)");
-  cmd->add_option("--nvm-origin", options->nvm_origin,
-                  "NVM measurement origin: principal (VisualSFM) or topleft (COLMAP's export)")
-      ->check(CLI::IsMember({"principal", "topleft"}))
-      ->capture_default_str();
+  add_model_source_options(*cmd, options->source, "MODEL");
   cmd->add_flag("--json", options->json, "Print one JSON object instead of text");
   cmd->callback([options] { run_inspect(*options); });
 }

@@ -1,5 +1,5 @@
-// `geomloss inspect` against the real `colmap model_analyzer` on the realdata COLMAP sets,
-// and on the NVM and Bundler files COLMAP exported from the same models.
+// `geomloss inspect` against the real `colmap model_analyzer` on the realdata COLMAP sets and
+// on the NVM and Bundler files COLMAP exported from them; `geomloss convert` round trips.
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -132,6 +132,36 @@ TEST(InspectCli, JsonHasTheSameNumbers) {
   EXPECT_NE(r.output.find("\"points\": 765"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\"observations\": 3209"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("\"format\": \"colmap\""), std::string::npos) << r.output;
+}
+
+TEST(ConvertCli, EveryInputFormatBecomesTheSameColmapModel) {
+  if (realdata() == nullptr) GTEST_SKIP() << "GEOMLOSS_REALDATA is not set: real-data test skipped";
+  const fs::path root = fs::path(realdata()) / "colmap-kermit";
+  const fs::path out = fs::temp_directory_path() / "geomloss_convert_cli_test";
+  fs::remove_all(out);
+  const auto inspect = [](const fs::path& model) {
+    return summary_lines(run(std::string(GEOMLOSS_BINARY) + " inspect '" + model.string() + "'").output);
+  };
+  const auto original = inspect(root / "bin");
+  for (const char* to : {"colmap-txt", "colmap-bin"}) {
+    const fs::path target = out / to;
+    const CommandResult r = run(std::string(GEOMLOSS_BINARY) + " convert --input '" +
+                                (root / "bin").string() + "' --out '" + target.string() + "' --to " + to);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(inspect(target), original) << to;
+  }
+  EXPECT_TRUE(fs::is_regular_file(out / "colmap-txt" / "points3D.txt"));
+  EXPECT_TRUE(fs::is_regular_file(out / "colmap-bin" / "points3D.bin"));
+  // A Bundler input converts too; its numbers survive the trip.
+  const fs::path bundle = root / "bundler" / "bundle.bundle.out";
+  const CommandResult b = run(std::string(GEOMLOSS_BINARY) + " convert --input '" + bundle.string() +
+                              "' --out '" + (out / "from-bundler").string() + "' --to colmap-bin");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_EQ(inspect(out / "from-bundler"), inspect(bundle));
+  const CommandResult bad = run(std::string(GEOMLOSS_BINARY) + " convert --input '" + (root / "bin").string() +
+                                "' --out '" + (out / "x").string() + "' --to ply");
+  EXPECT_NE(bad.exit_code, 0);
+  fs::remove_all(out);
 }
 
 TEST(InspectCli, BadInputIsOneErrorLine) {
