@@ -9,6 +9,7 @@ add_executable(geomloss
   convert_command.cpp
   model_source.cpp
   import_command.cpp
+  synth_command.cpp
 )
-target_link_libraries(geomloss PRIVATE geomloss_sfm CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(geomloss PRIVATE geomloss_sfm geomloss_synthetic CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(geomloss PRIVATE -Wall -Wextra)

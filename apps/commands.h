@@ -9,5 +9,6 @@ namespace geomloss::apps {
 void add_inspect_command(CLI::App& app);
 void add_convert_command(CLI::App& app);
 void add_import_command(CLI::App& app);
+void add_synth_command(CLI::App& app);
 
 }  // namespace geomloss::apps

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   geomloss::apps::add_inspect_command(app);
   geomloss::apps::add_convert_command(app);
   geomloss::apps::add_import_command(app);
+  geomloss::apps::add_synth_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

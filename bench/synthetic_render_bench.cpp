@@ -1,14 +1,20 @@
 // Images rendered per second by the synthetic scene generator (street preset), at the
 // default 160 x 120 and at 640 x 480, with all nuisances on and with none; items = images.
+// BM_SynthStreetDataset: the whole `geomloss synth --preset street` job for 1,000 images at
+// 160 x 120 (build the scene, render, visibility, PNGs, model) into a temporary folder.
 //   synthetic_render_bench [--benchmark_filter=...]
 // The scene is built once (painting its textures takes a few seconds); frames cycle through
 // the training and test sequences. Threads default to the machine's cores; the /threads:1
 // variants use one.
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
 #include <memory>
+#include <random>
+#include <string>
 #include <vector>
 
+#include "geomloss/synthetic/dataset_writer.h"
 #include "geomloss/synthetic/presets.h"
 #include "geomloss/synthetic/render.h"
 #include "geomloss/synthetic/visibility.h"
@@ -73,6 +79,30 @@ void BM_VisibleStreet(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
 BENCHMARK(BM_VisibleStreet)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The whole street dataset as `geomloss synth --preset street --train 800 --test 200` writes
+// it (default size 160 x 120, every nuisance on, all cores): scene build, 1,000 renders with
+// their visibility and PNGs, the COLMAP model and the lists. One iteration; items = images.
+void BM_SynthStreetDataset(benchmark::State& state) {
+  std::random_device rd;
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("geomloss_synth_bench_" + std::to_string(rd()));
+  std::size_t images = 0;
+  for (auto _ : state) {
+    std::filesystem::remove_all(dir);
+    gs::PresetOptions po;
+    po.train_frames = 800;
+    po.test_frames = 200;
+    const gs::SyntheticDataset ds = gs::make_street(po);
+    const auto written = gs::write_synthetic_dataset(dir, ds);
+    images += written.images;
+    state.counters["render_s"] = written.render_seconds;
+    state.counters["observations"] = static_cast<double>(written.metadata.counts.observations);
+  }
+  std::filesystem::remove_all(dir);
+  state.SetItemsProcessed(static_cast<std::int64_t>(images));
+}
+BENCHMARK(BM_SynthStreetDataset)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
 }  // namespace
 

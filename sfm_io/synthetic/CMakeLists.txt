@@ -1,12 +1,13 @@
 # geomloss_synthetic: the synthetic scene generator's renderer, scene presets and visibility.
-# Depends on the header-only core (quaternions, projection), Eigen, and OpenCV's imgcodecs for
-# writing PNG contact sheets.
+# Depends on the header-only core (quaternions, projection), Eigen, OpenCV's imgcodecs for
+# writing PNGs, and geomloss_sfm for writing the dataset directory (dataset_writer.h).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 find_package(Threads REQUIRED)
 
 add_library(geomloss_synthetic STATIC
   src/canvas.cpp
   src/contact_sheet.cpp
+  src/dataset_writer.cpp
   src/materials.cpp
   src/presets.cpp
   src/render.cpp
@@ -19,7 +20,7 @@ add_library(geomloss_synthetic STATIC
 target_include_directories(geomloss_synthetic PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                               PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(geomloss_synthetic
-  PUBLIC geomloss_core Eigen3::Eigen
+  PUBLIC geomloss_core geomloss_sfm Eigen3::Eigen
   PRIVATE opencv_core opencv_imgcodecs Threads::Threads)
 target_include_directories(geomloss_synthetic SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_features(geomloss_synthetic PUBLIC cxx_std_17)

@@ -12,4 +12,9 @@ SyntheticDataset make_preset(const std::string& name, const PresetOptions& optio
 
 std::vector<std::string> preset_names() { return {"street", "room"}; }
 
+int spread_frames(int total, int n, int k) {
+  if (n <= 0 || total <= 0) return 0;
+  return total / n + (k < total % n ? 1 : 0);
+}
+
 }  // namespace geomloss::synthetic

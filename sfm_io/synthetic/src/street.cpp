@@ -747,8 +747,10 @@ SyntheticDataset make_street(const PresetOptions& o) {
     seq.test = test;
     seq.name = std::string(test ? "test" : "train") + "_" + std::to_string(test ? s - n_train : s);
     seq.lighting = s == 0 ? Lighting{} : detail::random_lighting(traj);
-    seq.frames = detail::sample_frames(pose_at, duration, frames, 0.02, 1000.0 * s, s, index, seq.lighting);
-    index += frames;
+    const int total = test ? o.test_frames : o.train_frames;
+    const int n_frames = total < 0 ? frames : spread_frames(total, test ? n_test : n_train, test ? s - n_train : s);
+    seq.frames = detail::sample_frames(pose_at, duration, n_frames, 0.02, 1000.0 * s, s, index, seq.lighting);
+    index += n_frames;
     ds.sequences.push_back(std::move(seq));
   }
   return ds;

@@ -37,6 +37,11 @@ namespace geomloss::synthetic {
 struct PresetOptions {
   std::uint64_t seed = 1;
   int frames_per_sequence = 0;  // 0: the preset's default (street 64, room 64)
+  // Total frames of the training (test) sequences, spread over them as evenly as possible
+  // (the first total % n sequences get one more; a sequence may get none). < 0: every
+  // sequence has frames_per_sequence. The trajectories do not depend on the frame counts.
+  int train_frames = -1;
+  int test_frames = -1;
   int train_sequences = 0;      // 0: default (street 5, room 4); at most the preset's paths
   int test_sequences = 0;       // 0: default (street 3, room 2)
   double texel_scale = 1.0;     // multiplies the preset's texture resolution (speed vs detail)
@@ -57,5 +62,9 @@ SyntheticDataset make_room(const PresetOptions& options = {});
 // "street" or "room"; throws std::invalid_argument naming the accepted names otherwise.
 SyntheticDataset make_preset(const std::string& name, const PresetOptions& options = {});
 std::vector<std::string> preset_names();
+
+// Frames of sequence k of n when `total` frames are spread over them (see
+// PresetOptions::train_frames): total / n, plus one for k < total % n.
+int spread_frames(int total, int n, int k);
 
 }  // namespace geomloss::synthetic
