@@ -1,7 +1,9 @@
 # One gtest executable per unit under test, mirroring the module layout.
 include(GoogleTest)
 
-# geomloss_add_test(NAME SOURCES src... [LIBS lib...] [LABELS label...])
+# geomloss_add_test(NAME SOURCES src... [LIBS lib...] [LABELS label])
+# One label only: gtest_discover_tests passes PROPERTIES on unescaped, so a second label
+# would be read as a property name (tests needing two labels use add_test).
 function(geomloss_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
