@@ -1,4 +1,12 @@
 # Google Benchmark programs. Speed is measured here, never asserted in tests.
+if(GEOMLOSS_WITH_TORCH)
+  # The reprojection_loss op (forward + backward) against the same loss written with plain
+  # LibTorch tensor ops and autograd. `make bench` / `make demo` run it.
+  add_executable(reprojection_op_bench reprojection_op_bench.cpp)
+  target_link_libraries(reprojection_op_bench PRIVATE geomloss_torch benchmark::benchmark)
+  target_compile_options(reprojection_op_bench PRIVATE -Wall -Wextra)
+endif()
+
 # --- synthetic scene generator (sfm_io/synthetic) -------------------------------------------
 # Images rendered per second at 160 x 120 and 640 x 480 (street preset).
 if(TARGET geomloss_synthetic)
