@@ -21,49 +21,9 @@ constexpr std::uint64_t kMinPointBytes = 14;
 constexpr double kRotationTolerance = 1e-3;
 const char* const kHeader = "# Bundle file v0.3";
 
-bool is_blank(char c) { return c == ' ' || c == '\t'; }
-
-bool blank_line(const std::string& line) {
-  for (char c : line) {
-    if (!is_blank(c)) return false;
-  }
-  return true;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-std::string_view strip_bom(std::string_view s) {
-  if (s.substr(0, 3) == "\xEF\xBB\xBF") s.remove_prefix(3);
-  return s;
-}
-
-// Bytes left in a seekable stream; std::nullopt when the stream cannot tell (a pipe).
-std::optional<std::uint64_t> bytes_left(std::istream& in) {
-  if (in.eof()) return 0;
-  const std::streampos pos = in.tellg();
-  if (pos == std::streampos(-1)) {
-    in.clear(in.rdstate() & ~std::ios::failbit);
-    return std::nullopt;
-  }
-  in.seekg(0, std::ios::end);
-  const std::streampos end = in.tellg();
-  in.clear(in.rdstate() & ~(std::ios::failbit | std::ios::eofbit));
-  in.seekg(pos);
-  if (end == std::streampos(-1) || end < pos || !in) {
-    in.clear(in.rdstate() & ~std::ios::failbit);
-    in.seekg(pos);
-    return std::nullopt;
-  }
-  return static_cast<std::uint64_t>(end - pos);
-}
-
 bool next_nonblank(LineReader& lines) {
   while (lines.next_line()) {
-    if (!blank_line(lines.line())) return true;
+    if (!is_blank_line(lines.line())) return true;
   }
   return false;
 }
@@ -80,13 +40,13 @@ ListFile parse_list(std::istream& in, const std::string& path) {
     const TextFields f(lines);
     BundlerListEntry entry;
     entry.line = lines.line_number();
-    std::string_view name = trim(strip_bom(lines.line()));
+    std::string_view name = trim_blanks(strip_utf8_bom(lines.line()));
     std::uint64_t zero = 0;
     double focal = 0;
     if (f.size() >= 3 && parse_uint64(f[f.size() - 2], &zero) &&
         parse_finite_double(f[f.size() - 1], &focal)) {
       const std::string& line = lines.line();
-      name = trim(strip_bom(std::string_view(
+      name = trim_blanks(strip_utf8_bom(std::string_view(
           line.data(), static_cast<std::size_t>(f[f.size() - 2].data() - line.data()))));
       entry.focal = focal;
     }
@@ -136,7 +96,7 @@ class BundlerParser {
                         std::string("expected the header '") + kHeader +
                             "', but the file is empty");
     }
-    const std::string_view header = trim(strip_bom(lines_.line()));
+    const std::string_view header = trim_blanks(strip_utf8_bom(lines_.line()));
     if (header != kHeader) {
       lines_.fail(std::string("expected the header '") + kHeader + "', got '" +
                   std::string(header.substr(0, 60)) + "'");
@@ -150,7 +110,7 @@ class BundlerParser {
       f.fail_field(0, "a camera count below 4294967295 (the image ids available)");
     }
     if (num_points == kInvalidPoint3DId) f.fail_field(1, "a point count below 2^64 - 1");
-    if (const std::optional<std::uint64_t> left = bytes_left(in_)) {
+    if (const std::optional<std::uint64_t> left = stream_bytes_left(in_)) {
       const std::uint64_t camera_bytes = num_cameras * kMinCameraBytes;  // < 2^38: no overflow
       if (camera_bytes > *left || num_points > (*left - camera_bytes) / kMinPointBytes) {
         lines_.fail(std::to_string(num_cameras) + " cameras and " + std::to_string(num_points) +

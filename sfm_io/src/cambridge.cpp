@@ -31,12 +31,6 @@ bool iequal(std::string_view a, std::string_view b) {
   return true;
 }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-
 std::string format_number(double v) {
   std::ostringstream ss;
   ss.precision(9);
@@ -130,13 +124,13 @@ CambridgeLabelFile read_cambridge_labels(std::istream& in, const std::string& pa
       static_cast<unsigned char>(title[1]) == 0xBB && static_cast<unsigned char>(title[2]) == 0xBF) {
     title.remove_prefix(3);  // UTF-8 byte-order mark
   }
-  if (trim(title).substr(0, 23) != "Visual Landmark Dataset") {
+  if (trim_blanks(title).substr(0, 23) != "Visual Landmark Dataset") {
     reader.fail("expected the title line 'Visual Landmark Dataset V1' (Cambridge Landmarks label file)");
   }
   std::map<std::string, std::uint64_t> seen;
   bool header_allowed = true;
   while (reader.next_line()) {
-    const std::string_view line = trim(reader.line());
+    const std::string_view line = trim_blanks(reader.line());
     if (line.empty()) continue;
     if (header_allowed && line.substr(0, 9) == "ImageFile") {
       header_allowed = false;
@@ -153,7 +147,7 @@ CambridgeLabelFile read_cambridge_labels(std::istream& in, const std::string& pa
     CambridgeLabel label;
     label.line = reader.line_number();
     const std::string& raw = reader.line();
-    label.file = std::string(trim(std::string_view(raw).substr(
+    label.file = std::string(trim_blanks(std::string_view(raw).substr(
         0, static_cast<std::size_t>(fields[first].data() - raw.data()))));
     static const char* const kCentre[] = {"X (centre)", "Y (centre)", "Z (centre)"};
     for (int k = 0; k < 3; ++k) {

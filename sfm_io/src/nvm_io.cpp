@@ -17,49 +17,6 @@ namespace {
 constexpr std::uint64_t kMinCameraLineBytes = 22;
 constexpr std::uint64_t kMinPointLineBytes = 14;
 
-bool is_blank(char c) { return c == ' ' || c == '\t'; }
-
-bool blank_line(const std::string& line) {
-  for (char c : line) {
-    if (!is_blank(c)) return false;
-  }
-  return true;
-}
-
-bool comment_line(const std::string& line) {
-  for (char c : line) {
-    if (is_blank(c)) continue;
-    return c == '#';
-  }
-  return false;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-// Bytes left in a seekable stream; std::nullopt when the stream cannot tell (a pipe).
-std::optional<std::uint64_t> bytes_left(std::istream& in) {
-  if (in.eof()) return 0;
-  const std::streampos pos = in.tellg();
-  if (pos == std::streampos(-1)) {
-    in.clear(in.rdstate() & ~std::ios::failbit);
-    return std::nullopt;
-  }
-  in.seekg(0, std::ios::end);
-  const std::streampos end = in.tellg();
-  in.clear(in.rdstate() & ~(std::ios::failbit | std::ios::eofbit));
-  in.seekg(pos);
-  if (end == std::streampos(-1) || end < pos || !in) {
-    in.clear(in.rdstate() & ~std::ios::failbit);
-    in.seekg(pos);
-    return std::nullopt;
-  }
-  return static_cast<std::uint64_t>(end - pos);
-}
-
 class NvmParser {
  public:
   NvmParser(std::istream& in, const std::string& path, const NvmReadOptions& options)
@@ -90,8 +47,8 @@ class NvmParser {
   // Advances to the next line that is not blank (nor a '#' comment when `comments`).
   bool next_line_skipping(bool comments) {
     while (lines_.next_line()) {
-      if (blank_line(lines_.line())) continue;
-      if (comments && comment_line(lines_.line())) continue;
+      if (is_blank_line(lines_.line())) continue;
+      if (comments && is_comment_line(lines_.line())) continue;
       return true;
     }
     return false;
@@ -103,7 +60,7 @@ class NvmParser {
   }
 
   void check_count(std::uint64_t count, std::uint64_t min_bytes, const std::string& what) {
-    const std::optional<std::uint64_t> left = bytes_left(in_);
+    const std::optional<std::uint64_t> left = stream_bytes_left(in_);
     if (!left) return;
     if (count > *left / min_bytes) {
       lines_.fail(what + " count " + std::to_string(count) + " needs at least " +
@@ -120,7 +77,7 @@ class NvmParser {
     }
     std::string_view line = lines_.line();
     if (line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);  // UTF-8 byte order mark
-    const std::string header(trim(line));
+    const std::string header(trim_blanks(line));
     const TextFields f(lines_);
     std::string_view first = f.size() == 0 ? std::string_view() : f[0];
     if (first.substr(0, 3) == "\xEF\xBB\xBF") first.remove_prefix(3);
@@ -201,7 +158,7 @@ class NvmParser {
     const std::string& line = lines_.line();
     std::string_view name(line.data(), static_cast<std::size_t>(f[n0].data() - line.data()));
     if (name.substr(0, 3) == "\xEF\xBB\xBF") name.remove_prefix(3);
-    name = trim(name);
+    name = trim_blanks(name);
 
     const double focal = f.to_finite_double(n0, "the focal length f");
     if (!(focal > 0)) f.fail_field(n0, "a positive focal length f");

@@ -10,7 +10,6 @@
 namespace geomloss::sfm {
 namespace {
 
-bool is_blank(char c) { return c == ' ' || c == '\t'; }
 
 // A short, printable quote of a field for messages.
 std::string quote(std::string_view field) {
@@ -153,6 +152,52 @@ std::string format_double_g17(double value) {
   std::string s;
   append_double_g17(&s, value);
   return s;
+}
+
+bool is_blank(char c) { return c == ' ' || c == '\t'; }
+
+bool is_blank_line(std::string_view line) {
+  for (const char c : line) {
+    if (!is_blank(c)) return false;
+  }
+  return true;
+}
+
+bool is_comment_line(std::string_view line) {
+  for (const char c : line) {
+    if (!is_blank(c)) return c == '#';
+  }
+  return false;
+}
+
+std::string_view trim_blanks(std::string_view s) {
+  while (!s.empty() && is_blank(s.front())) s.remove_prefix(1);
+  while (!s.empty() && is_blank(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::string_view strip_utf8_bom(std::string_view s) {
+  if (s.substr(0, 3) == "\xEF\xBB\xBF") s.remove_prefix(3);
+  return s;
+}
+
+std::optional<std::uint64_t> stream_bytes_left(std::istream& in) {
+  if (in.eof()) return 0;
+  const std::streampos pos = in.tellg();
+  if (pos == std::streampos(-1)) {
+    in.clear(in.rdstate() & ~std::ios::failbit);
+    return std::nullopt;
+  }
+  in.seekg(0, std::ios::end);
+  const std::streampos end = in.tellg();
+  in.clear(in.rdstate() & ~(std::ios::failbit | std::ios::eofbit));
+  in.seekg(pos);
+  if (end == std::streampos(-1) || end < pos || !in) {
+    in.clear(in.rdstate() & ~std::ios::failbit);
+    in.seekg(pos);
+    return std::nullopt;
+  }
+  return static_cast<std::uint64_t>(end - pos);
 }
 
 }  // namespace geomloss::sfm

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <istream>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -66,6 +67,18 @@ class TextFields {
   const LineReader* reader_;
   std::vector<std::string_view> fields_;
 };
+
+// Small helpers the line-oriented readers share. A blank is a space or a TAB.
+bool is_blank(char c);
+bool is_blank_line(std::string_view line);
+// '#' as the first non-blank character.
+bool is_comment_line(std::string_view line);
+std::string_view trim_blanks(std::string_view s);
+// Drops a leading UTF-8 byte order mark (files saved by Windows editors start with one).
+std::string_view strip_utf8_bom(std::string_view s);
+// Bytes between the stream's position and its end; std::nullopt when the stream cannot tell
+// (a pipe). Readers check counts against it before allocating.
+std::optional<std::uint64_t> stream_bytes_left(std::istream& in);
 
 // Strict whole-string parsers; false when `text` is not exactly one such number.
 bool parse_uint64(std::string_view text, std::uint64_t* out);
