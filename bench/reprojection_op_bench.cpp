@@ -10,7 +10,7 @@
 //   BM_ReprojectionOpForward/64/1024  the op without autograd (evaluation)
 //
 // items_per_second counts points. The scene is realistic: B images of 224 x 224 pixels,
-// fx = fy = 200, points 2..20 m in front of the label camera and about 95 % inside the image,
+// fx = fy = 200, points 2..20 m in front of the label camera and about 90 % inside the image,
 // predictions a few centimetres and about a degree off. At the end the program prints the
 // op / tensor ratio. Threads: all cores (at::set_num_threads), the same for every case;
 // GEOMLOSS_BENCH_THREADS=N overrides.
@@ -48,7 +48,7 @@ Scene make_scene(int64_t images, int64_t points_per_image) {
   s.q_label = torch::randn({images, 4}, f64);
   s.q_label = s.q_label / s.q_label.norm(2, 1, true);
   const double width = 224, height = 224, f = 200;
-  // Pixels over [-6, 230] (about 95 % of the points inside), depths 2..20 m.
+  // Pixels over [-6, 230] on each axis (about 90 % of the points inside), depths 2..20 m.
   const at::Tensor u = -6 + (width + 12) * torch::rand({images, points_per_image}, f64);
   const at::Tensor v = -6 + (height + 12) * torch::rand({images, points_per_image}, f64);
   const at::Tensor z = 2 + 18 * torch::rand({images, points_per_image}, f64);
