@@ -14,3 +14,12 @@ if(TARGET geomloss_synthetic)
   target_link_libraries(synthetic_render_bench PRIVATE geomloss_synthetic benchmark::benchmark)
   target_compile_options(synthetic_render_bench PRIVATE -Wall -Wextra)
 endif()
+
+# --- sfm_io: `geomloss inspect` against `colmap model_analyzer` ---------------------------
+# A Cambridge-sized COLMAP binary model and NVM (8,000 images, 2M points, 10M observations),
+# generated under /tmp and removed at the end; times, child peak RSS, ratios and NVM MB/s.
+add_executable(model_inspect_bench model_inspect_bench.cpp)
+target_link_libraries(model_inspect_bench PRIVATE geomloss_sfm benchmark::benchmark)
+target_compile_options(model_inspect_bench PRIVATE -Wall -Wextra)
+target_compile_definitions(model_inspect_bench PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
+add_dependencies(model_inspect_bench geomloss)

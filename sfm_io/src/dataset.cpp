@@ -280,6 +280,10 @@ DatasetMetadata read_dataset_metadata(const fs::path& metadata_json) {
         1 + static_cast<std::uint64_t>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(byte), '\n'));
     throw FormatError(path, FormatError::Where::kLine, line,
                       std::string("not valid JSON: ") + e.what());
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number too large for a double ("1e999") is out_of_range.406, not a parse_error, and
+    // carries no position.
+    throw FormatError(path, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) throw FormatError(path, "expected a JSON object at the top level");
 

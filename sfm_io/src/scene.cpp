@@ -100,31 +100,35 @@ void check_consistency(const Scene& scene) {
   for (const auto& [pid, point] : scene.points3D) {
     for (std::size_t k = 0; k < point.track.size(); ++k) {
       const TrackElement& el = point.track[k];
-      const std::string here = "point3D " + std::to_string(pid) + ", track element " +
-                               std::to_string(k) + " (image " + std::to_string(el.image_id) +
-                               ", point2D " + std::to_string(el.point2D_idx) + "): ";
+      // The message prefix, built only on failure (building it for every element was most
+      // of the time this check took on large models).
+      const auto here = [&el, k, id = pid] {  // (C++17 lambdas cannot capture a binding)
+        return "point3D " + std::to_string(id) + ", track element " + std::to_string(k) +
+               " (image " + std::to_string(el.image_id) + ", point2D " +
+               std::to_string(el.point2D_idx) + "): ";
+      };
       const auto it = scene.images.find(el.image_id);
       if (it == scene.images.end()) {
-        fail_at(src.points3D, pid, k, here + "image " + std::to_string(el.image_id) +
+        fail_at(src.points3D, pid, k, here() + "image " + std::to_string(el.image_id) +
                                           " is not in " + file_name_or(src.images, "the images"));
       }
       const Image& image = it->second;
       if (el.point2D_idx >= image.points2D.size()) {
         fail_at(src.points3D, pid, k,
-                here + "image " + std::to_string(el.image_id) + " has only " +
+                here() + "image " + std::to_string(el.image_id) + " has only " +
                     std::to_string(image.points2D.size()) + " observations");
       }
       const point3D_t back = image.points2D[el.point2D_idx].point3D_id;
       if (back != pid) {
         fail_at(src.points3D, pid, k,
-                here + "that observation refers to " +
+                here() + "that observation refers to " +
                     (back == kInvalidPoint3DId ? std::string("no point3D (-1)")
                                                : "point3D " + std::to_string(back)) +
                     ", not to this point");
       }
       std::vector<bool>& s = seen[el.image_id];
       if (s[el.point2D_idx]) {
-        fail_at(src.points3D, pid, k, here + "the track lists this observation twice");
+        fail_at(src.points3D, pid, k, here() + "the track lists this observation twice");
       }
       s[el.point2D_idx] = true;
     }

@@ -54,3 +54,5 @@ add_dependencies(sfm_import_cli_test geomloss)
 foreach(t sfm_dataset_test sfm_cambridge_test sfm_sevenscenes_test)
   target_include_directories(${t} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endforeach()
+
+geomloss_add_test(sfm_fuzz_regressions_test SOURCES fuzz_regressions_test.cpp LIBS geomloss_sfm)
