@@ -17,29 +17,14 @@
 #include "geomloss/sfm/cambridge.h"
 #include "geomloss/sfm/dataset.h"
 #include "geomloss/sfm/nvm_io.h"
+#include "sfm_test_support.h"
 
 namespace geomloss::sfm {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag) {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("geomloss_" + tag + "_" + std::to_string(rd()) + "_" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using geomloss::sfm::testing::TempDir;
 
 void write_text(const fs::path& p, const std::string& s) {
   fs::create_directories(p.parent_path());
