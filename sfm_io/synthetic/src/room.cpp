@@ -668,7 +668,6 @@ SyntheticDataset make_room(const PresetOptions& o) {
   Rng traj(hash_seed({o.seed, 0x2003ULL}));
   int index = 0;
   for (int s = 0; s < n_train + n_test; ++s) {
-    const bool test = s >= n_train;
     const double duration = 40.0;
     const auto nx = detail::SmoothNoise::make(traj, 1.0, 0.02), ny = detail::SmoothNoise::make(traj, 1.0, 0.025);
     const auto nz = detail::SmoothNoise::make(traj, 1.0, 0.03);
@@ -688,15 +687,8 @@ SyntheticDataset make_room(const PresetOptions& o) {
       const Eigen::Vector3d forward(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch));
       return look_along(c, forward, Eigen::Vector3d::UnitZ(), nroll(t));
     };
-    Sequence seq;
-    seq.test = test;
-    seq.name = std::string(test ? "test" : "train") + "_" + std::to_string(test ? s - n_train : s);
-    seq.lighting = s == 0 ? Lighting{} : detail::random_lighting(traj);
-    const int total = test ? o.test_frames : o.train_frames;
-    const int n_frames = total < 0 ? frames : spread_frames(total, test ? n_test : n_train, test ? s - n_train : s);
-    seq.frames = detail::sample_frames(pose_at, duration, n_frames, 0.04, 1000.0 * s, s, index, seq.lighting);
-    index += n_frames;
-    ds.sequences.push_back(std::move(seq));
+    ds.sequences.push_back(
+        detail::make_sequence(pose_at, duration, 0.04, s, n_train, n_test, frames, o, traj, &index));
   }
   return ds;
 }

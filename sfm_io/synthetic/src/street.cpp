@@ -743,15 +743,8 @@ SyntheticDataset make_street(const PresetOptions& o) {
       const Eigen::Vector3d forward(std::cos(pt) * std::cos(yaw), std::cos(pt) * std::sin(yaw), std::sin(pt));
       return look_along({p.x(), p.y(), z}, forward, Eigen::Vector3d::UnitZ(), roll(t));
     };
-    Sequence seq;
-    seq.test = test;
-    seq.name = std::string(test ? "test" : "train") + "_" + std::to_string(test ? s - n_train : s);
-    seq.lighting = s == 0 ? Lighting{} : detail::random_lighting(traj);
-    const int total = test ? o.test_frames : o.train_frames;
-    const int n_frames = total < 0 ? frames : spread_frames(total, test ? n_test : n_train, test ? s - n_train : s);
-    seq.frames = detail::sample_frames(pose_at, duration, n_frames, 0.02, 1000.0 * s, s, index, seq.lighting);
-    index += n_frames;
-    ds.sequences.push_back(std::move(seq));
+    ds.sequences.push_back(
+        detail::make_sequence(pose_at, duration, 0.02, s, n_train, n_test, frames, o, traj, &index));
   }
   return ds;
 }

@@ -3,8 +3,10 @@
 
 #include <cmath>
 #include <functional>
+#include <string>
 #include <vector>
 
+#include "geomloss/synthetic/presets.h"
 #include "geomloss/synthetic/random.h"
 #include "geomloss/synthetic/types.h"
 
@@ -84,6 +86,27 @@ inline std::vector<Frame> sample_frames(const std::function<Pose(double)>& pose,
     frames.push_back(f);
   }
   return frames;
+}
+
+// Sequence s of a preset's n_train training then n_test test sequences, sampled from pose_at:
+// the naming, lighting and frame-count rules every preset shares. The lighting is drawn from
+// traj after the caller's trajectory draws; *next_index advances past the new frames.
+inline Sequence make_sequence(const std::function<Pose(double)>& pose_at, double duration,
+                              double exposure_s, int s, int n_train, int n_test,
+                              int frames_per_sequence, const PresetOptions& o, Rng& traj,
+                              int* next_index) {
+  const bool test = s >= n_train;
+  const int k = test ? s - n_train : s;  // position within its split
+  Sequence seq;
+  seq.test = test;
+  seq.name = std::string(test ? "test" : "train") + "_" + std::to_string(k);
+  seq.lighting = s == 0 ? Lighting{} : random_lighting(traj);
+  const int total = test ? o.test_frames : o.train_frames;
+  const int n_frames = total < 0 ? frames_per_sequence : spread_frames(total, test ? n_test : n_train, k);
+  seq.frames = sample_frames(pose_at, duration, n_frames, exposure_s, 1000.0 * s, s, *next_index,
+                             seq.lighting);
+  *next_index += n_frames;
+  return seq;
 }
 
 }  // namespace geomloss::synthetic::detail
