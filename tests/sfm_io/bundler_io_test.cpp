@@ -20,6 +20,7 @@
 #include "geomloss/quaternion.h"
 #include "geomloss/sfm/bundler_io.h"
 #include "geomloss/sfm/colmap_io.h"
+#include "sfm_test_support.h"
 
 namespace geomloss::sfm {
 namespace {
@@ -385,18 +386,7 @@ TEST(sfm_bundler_io, TruncationSweep) {
 
 // ---- real files ----
 
-fs::path realdata() {
-  const char* root = std::getenv("GEOMLOSS_REALDATA");
-  return root ? fs::path(root) : fs::path();
-}
-
-#define REQUIRE_REALDATA(sub)                                                                  \
-  const fs::path set = realdata() / (sub);                                                      \
-  if (realdata().empty()) {                                                                     \
-    GTEST_SKIP() << "GEOMLOSS_REALDATA is not set (e.g. ../shared/realdata): real-data tests " \
-                    "skipped";                                                                  \
-  }                                                                                             \
-  if (!fs::exists(set)) GTEST_SKIP() << set << " does not exist"
+using geomloss::sfm::testing::realdata;
 
 double median_reprojection_error(const Scene& s) {
   std::vector<double> d;

@@ -216,4 +216,19 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+// $GEOMLOSS_REALDATA, or an empty path when it is not set.
+inline std::filesystem::path realdata() {
+  const char* root = std::getenv("GEOMLOSS_REALDATA");
+  return root ? std::filesystem::path(root) : std::filesystem::path();
+}
+
 }  // namespace geomloss::sfm::testing
+
+// Declares `set` = $GEOMLOSS_REALDATA/sub in a test, or skips the test with a message.
+#define REQUIRE_REALDATA(sub)                                                            \
+  const std::filesystem::path set = ::geomloss::sfm::testing::realdata() / (sub);         \
+  if (::geomloss::sfm::testing::realdata().empty()) {                                     \
+    GTEST_SKIP() << "GEOMLOSS_REALDATA is not set (e.g. ../shared/realdata): real-data " \
+                    "tests skipped";                                                      \
+  }                                                                                       \
+  if (!std::filesystem::exists(set)) GTEST_SKIP() << set << " does not exist"
