@@ -136,6 +136,7 @@ void BM_PoseNetInference(benchmark::State& state, const std::string& backbone) {
   torch::set_num_threads(1);
   torch::NoGradGuard no_grad;
   geomloss::trainers::PoseNet net(geomloss::trainers::parse_backbone(backbone));
+  net->place(torch::kCPU);  // as geomloss eval: channels-last on the CPU
   net->eval();
   std::size_t k = 0, n = 0;
   double total_ms = 0;

@@ -47,6 +47,64 @@ TEST_P(EveryBackbone, SevenOutputsWithAUnitQuaternion) {
 }
 INSTANTIATE_TEST_SUITE_P(Backbones, EveryBackbone, ::testing::Values("googlenet", "resnet18", "resnet34", "compact"));
 
+// place(cpu) switches the convolutions to channels-last: the same poses and gradients as the
+// default layout (a twin with the same weights) up to rounding, the parameters still the
+// optimiser's tensors.
+TEST_P(EveryBackbone, ChannelsLastOnTheCpuGivesTheSamePosesAndGradients) {
+  torch::manual_seed(3);
+  PoseNet plain(parse_backbone(GetParam()));
+  torch::manual_seed(3);
+  PoseNet placed(parse_backbone(GetParam()));
+  const auto before = placed->parameters();
+  placed->place(torch::kCPU);
+  EXPECT_TRUE(placed->channels_last());
+  bool some_conv = false;
+  const auto after = placed->parameters();
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    EXPECT_TRUE(after[i].is_same(before[i])) << "parameter " << i << " was replaced, not relaid";
+    if (after[i].dim() == 4) {
+      some_conv = true;
+      // Channels-last strides (channel stride 1), also for 1 x 1 kernels, where NCHW strides
+      // would pass is_contiguous(ChannelsLast).
+      EXPECT_EQ(after[i].stride(1), 1) << "parameter " << i << " " << after[i].sizes();
+      EXPECT_EQ(after[i].stride(3), after[i].size(1)) << "parameter " << i << " " << after[i].sizes();
+    }
+  }
+  EXPECT_TRUE(some_conv);
+  plain->train();
+  placed->train();
+  // The same dropout mask (GoogLeNet's 0.2) on both; float32 rounding through 34 layers of
+  // batch-2 batch norm is the only difference.
+  torch::manual_seed(4);
+  const PoseOutput a = plain->forward(fixed_input());
+  torch::manual_seed(4);
+  const PoseOutput b = placed->forward(fixed_input());
+  EXPECT_TRUE(torch::allclose(a.x, b.x, 1e-3, 1e-4)) << a.x << b.x;
+  EXPECT_TRUE(torch::allclose(a.q, b.q, 1e-3, 1e-4)) << a.q << b.q;
+  // Gradients in eval mode: batch-2 batch norm in train mode makes float32 gradients
+  // ill-conditioned in either layout (GoogLeNet's at 64 x 64 are off by 100 % from float64's
+  // even in NCHW); fixed statistics keep the comparison about the layout. Truth: the same
+  // network in float64 (NCHW); channels-last must be about as close to it as NCHW float32.
+  torch::manual_seed(3);
+  PoseNet truth(parse_backbone(GetParam()));
+  truth->to(torch::kFloat64);
+  for (PoseNet* net : {&plain, &placed, &truth}) {
+    (*net)->eval();
+    const auto input = (*net)->pose->weight.dtype() == torch::kFloat64 ? fixed_input().to(torch::kFloat64) : fixed_input();
+    const PoseOutput out = (*net)->forward(input);
+    (out.x.sum() + out.q.sum()).backward();
+  }
+  const auto pa = plain->parameters(), pb = placed->parameters(), pt = truth->parameters();
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    const auto g = pt[i].grad();
+    const double scale = g.abs().max().item<double>() + 1e-12;
+    const double nchw = (pa[i].grad().to(torch::kFloat64) - g).abs().max().item<double>() / scale;
+    const double nhwc = (pb[i].grad().to(torch::kFloat64) - g).abs().max().item<double>() / scale;
+    EXPECT_LE(nhwc, 3 * nchw + 1e-4) << "parameter " << i << ": relative error " << nhwc << " channels-last, "
+                                     << nchw << " NCHW";
+  }
+}
+
 TEST(PoseNet, BackboneParameterCountsMatchTorchvision) {
   // torchvision's totals (googlenet 6,624,904; resnet18 11,689,512; resnet34 21,797,672)
   // minus their 1000-class classifiers (1024 * 1000 + 1000, 512 * 1000 + 1000).

@@ -22,13 +22,16 @@ nn::Conv2d conv(int64_t in, int64_t out, int64_t kernel, int64_t stride = 1, int
   return nn::Conv2d(nn::Conv2dOptions(in, out, kernel).stride(stride).padding(padding).bias(bias));
 }
 
-// torchvision's BasicConv2d: conv (no bias), BN (eps 1e-3), ReLU. Names: conv, bn.
+// torchvision's BasicConv2d: conv (no bias), BN (eps 1e-3), ReLU. Names: conv, bn. The ReLUs
+// here and below run in place on batch-norm outputs, as torchvision's: batch norm's backward
+// needs its input, not its output, and one activation buffer less per layer is memory traffic
+// saved.
 class ConvBnImpl : public nn::Module {
  public:
   ConvBnImpl(int64_t in, int64_t out, int64_t kernel, int64_t stride = 1, int64_t padding = 0)
       : conv_(register_module("conv", conv(in, out, kernel, stride, padding))),
         bn_(register_module("bn", nn::BatchNorm2d(nn::BatchNorm2dOptions(out).eps(1e-3)))) {}
-  torch::Tensor forward(const torch::Tensor& x) { return torch::relu(bn_(conv_(x))); }
+  torch::Tensor forward(const torch::Tensor& x) { return bn_(conv_(x)).relu_(); }
 
  private:
   nn::Conv2d conv_;
@@ -126,8 +129,8 @@ class BasicBlockImpl : public nn::Module {
     }
   }
   torch::Tensor forward(const torch::Tensor& x) {
-    auto y = bn2_(conv2_(torch::relu(bn1_(conv1_(x)))));
-    return torch::relu(y + (downsample_ ? downsample_->forward(x) : x));
+    auto y = bn2_(conv2_(bn1_(conv1_(x)).relu_()));
+    return (y + (downsample_ ? downsample_->forward(x) : x)).relu_();
   }
 
  private:
@@ -160,7 +163,7 @@ class ResNetImpl : public FeatureExtractorImpl {
 
   torch::Tensor forward(const torch::Tensor& images) override {
     auto x = images * input_scale_ + input_shift_;
-    x = torch::relu(bn1_(conv1_(x)));
+    x = bn1_(conv1_(x)).relu_();
     x = torch::max_pool2d(x, 3, 2, 1);
     for (auto& layer : layers_) x = layer->forward(x);
     return torch::adaptive_avg_pool2d(x, {1, 1}).flatten(1);
@@ -181,7 +184,7 @@ class CompactImpl : public FeatureExtractorImpl {
     for (int i = 0; i < 5; ++i) {
       layers_->push_back(conv(channels[i], channels[i + 1], 3, 2, 1));
       layers_->push_back(nn::BatchNorm2d(channels[i + 1]));
-      layers_->push_back(nn::ReLU());
+      layers_->push_back(nn::ReLU(nn::ReLUOptions().inplace(true)));
     }
     register_module("layers", layers_);
   }

@@ -56,10 +56,25 @@ PoseNetImpl::PoseNetImpl(Backbone backbone) : backbone_kind_(backbone) {
 PoseOutput PoseNetImpl::forward(const torch::Tensor& images) {
   TORCH_CHECK(images.dim() == 4 && images.size(1) == 3,
               "PoseNet expects images [B, 3, H, W], got ", images.sizes());
-  const auto out = pose(backbone->forward(images));
+  const auto input = channels_last_ ? images.contiguous(torch::MemoryFormat::ChannelsLast) : images;
+  const auto out = pose(backbone->forward(input));
   auto q = out.slice(1, 3, 7);
   q = q / q.norm(2, 1, true).clamp_min(1e-12);
   return {out.slice(1, 0, 3), q};
+}
+
+void PoseNetImpl::place(const torch::Device& device) {
+  to(device);
+  channels_last_ = device.is_cpu();
+  const auto format = channels_last_ ? torch::MemoryFormat::ChannelsLast : torch::MemoryFormat::Contiguous;
+  torch::NoGradGuard no_grad;
+  // set_data keeps each parameter's identity, so an optimiser built before still owns it. A
+  // copy with explicit strides, not contiguous(format): a 1 x 1 kernel in NCHW already counts
+  // as channels-last contiguous, keeps its NCHW strides, and sends GoogLeNet's many 1 x 1
+  // convolutions down the slow mixed-layout path.
+  for (auto& p : parameters()) {
+    if (p.dim() == 4) p.set_data(torch::empty_like(p, format).copy_(p));
+  }
 }
 
 std::size_t load_pretrained_backbone(PoseNetImpl& model, const std::filesystem::path& file,

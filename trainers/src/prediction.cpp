@@ -23,7 +23,7 @@ LoadedRun load_run(const std::filesystem::path& run_or_checkpoint, const std::st
     throw std::runtime_error("--device " + device + ": this LibTorch has no CUDA device (Debian's libtorch-dev is "
                              "CPU-only)");
   }
-  run.model->to(torch::Device(device));
+  run.model->place(torch::Device(device));
   run.model->eval();
   return run;
 }

@@ -323,7 +323,7 @@ TrainResult train(TrainSettings settings, bool resume, const TrainHooks& hooks) 
     }
     detail::write_json_file(run_dir / "settings.json", settings.to_json());
   }
-  model->to(device);
+  model->place(device);
   detail::JsonlLog log(run_dir / "log.jsonl", resume ? start_iteration : -1);
 
   TrainResult result;
@@ -343,6 +343,7 @@ TrainResult train(TrainSettings settings, bool resume, const TrainHooks& hooks) 
     std::int64_t it = stage_begin;
     if (resume && si == start_stage && start_iteration > stage_begin) {
       const CheckpointState st = load_checkpoint(latest, *model, &optimizer, true);
+      model->place(device);  // loading replaced the parameters' data, layout included
       torch::NoGradGuard no_grad;
       weighting->s_x.fill_(st.s_x);
       weighting->s_q.fill_(st.s_q);

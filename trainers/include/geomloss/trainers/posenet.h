@@ -42,7 +42,15 @@ class PoseNetImpl : public torch::nn::Module {
  public:
   explicit PoseNetImpl(Backbone backbone);
 
+  // images on the model's device; converted to the layout place() chose.
   PoseOutput forward(const torch::Tensor& images);
+
+  // Moves the model to `device` and picks the memory layout its convolutions run fastest in:
+  // channels-last (NHWC) on the CPU, where LibTorch's oneDNN convolutions take about half the
+  // time they take on NCHW tensors for these networks (bench/train_step_bench), the default
+  // layout elsewhere. Use it instead of to(device); outputs are the same up to rounding.
+  void place(const torch::Device& device);
+  bool channels_last() const { return channels_last_; }
 
   Backbone backbone_kind() const { return backbone_kind_; }
   // Width of the feature vector the backbone hands to the pose layer.
@@ -53,6 +61,7 @@ class PoseNetImpl : public torch::nn::Module {
 
  private:
   Backbone backbone_kind_;
+  bool channels_last_ = false;
 };
 TORCH_MODULE(PoseNet);
 
