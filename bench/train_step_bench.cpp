@@ -13,7 +13,14 @@
 //                                      resized each step, as the Python DataLoader does
 //   BM_TrainStepPython/<backbone>      /usr/bin/python3 bench/python/train_step.py as a child
 //                                      (DataLoader(num_workers=2), PIL, torchvision transforms);
-//                                      its own timing of the steps after warm-up
+//                                      its own timing of the steps after warm-up; the
+//                                      ratio the trainer is judged by (issue #5) is against
+//                                      this script as a PyTorch user writes it (NCHW)
+//   BM_TrainStepPython/<b>/tuned       the same script with what the C++ trainer adds to a
+//                                      plain PyTorch loop: channels-last (--channels-last,
+//                                      as PoseNetImpl::place) and glibc's heap kept
+//                                      (MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_, as
+//                                      trainers/memory.h): how much of the ratio is C++ itself
 //   BM_LossBeta/<B>                    beta_loss forward + backward on one batch (with the
 //                                      trainer's two logged terms)
 //   BM_LossReprojection/<B>            reprojection_loss forward + backward, 512 points per
@@ -46,6 +53,7 @@
 #include "geomloss/synthetic/presets.h"
 #include "geomloss/torch/ops.h"
 #include "geomloss/trainers/data.h"
+#include "geomloss/trainers/memory.h"
 #include "geomloss/trainers/posenet.h"
 
 namespace {
@@ -60,6 +68,8 @@ constexpr int kWorkers = 2;     // loader threads / DataLoader worker processes
 constexpr double kLr = 1e-4;
 constexpr double kBeta = 500;
 constexpr int kTrainImages = 256;
+// glibc's environment spelling of trainers/memory.h's retain_freed_memory().
+constexpr const char* kRetainedHeapEnv = "MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=18446744073709551615 ";
 
 // Warm-up and timed steps per case (a step of GoogLeNet at 16 takes about as long as one of
 // the compact network at 64 on two cores).
@@ -117,6 +127,9 @@ struct StepConfig {
   gt::Backbone backbone;
   int batch;
   bool cache;
+  // The Python twin with what the C++ trainer does beyond a plain PyTorch script: channels-last
+  // (--channels-last) and glibc's heap kept (the environment equivalent of memory.h).
+  bool python_tuned = false;
 };
 
 int warmup_of(gt::Backbone b) { return b == gt::Backbone::kGoogLeNet ? plan.googlenet_warmup : plan.warmup; }
@@ -173,6 +186,7 @@ void BM_TrainStepCpp(benchmark::State& state, StepConfig config) {
   }
   torch::manual_seed(1);
   gt::PoseNet model(config.backbone);
+  model->place(torch::kCPU);  // as the trainer: channels-last on the CPU
   model->train();
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(kLr));
   Phases warm, p;
@@ -200,12 +214,13 @@ long long parameter_count(gt::Backbone backbone) {
 void BM_TrainStepPython(benchmark::State& state, StepConfig config) {
   const Data& d = data();
   const std::string name = gt::backbone_name(config.backbone);
-  const std::string command = std::string(GEOMLOSS_PYTHON) + " " + GEOMLOSS_TRAIN_STEP_PY +
+  const std::string command = std::string(config.python_tuned ? kRetainedHeapEnv : "") + GEOMLOSS_PYTHON + " " + GEOMLOSS_TRAIN_STEP_PY +
                               " --labels '" + d.labels_csv.string() + "' --backbone " + name +
                               " --batch " + std::to_string(config.batch) + " --warmup " +
                               std::to_string(warmup_of(config.backbone)) + " --steps " +
                               std::to_string(steps_of(config.backbone)) + " --threads " +
-                              std::to_string(kThreads) + " --workers " + std::to_string(kWorkers);
+                              std::to_string(kThreads) + " --workers " + std::to_string(kWorkers) +
+                              (config.python_tuned ? " --channels-last" : "");
   for (auto _ : state) {
     FILE* child = ::popen(command.c_str(), "r");
     if (!child) {
@@ -333,16 +348,22 @@ void register_benchmarks() {
   const StepConfig compact{gt::Backbone::kCompact, 64, true};
   const StepConfig compact_nocache{gt::Backbone::kCompact, 64, false};
   const StepConfig googlenet{gt::Backbone::kGoogLeNet, 16, true};
+  const StepConfig compact_tuned{gt::Backbone::kCompact, 64, true, true};
+  const StepConfig googlenet_tuned{gt::Backbone::kGoogLeNet, 16, true, true};
   // Interleaved C++ / Python, so a change of the machine's load hits both sides of a ratio.
   benchmark::RegisterBenchmark("BM_TrainStepCpp/compact", BM_TrainStepCpp, compact)
       ->Iterations(plan.steps)->UseRealTime()->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_TrainStepPython/compact", BM_TrainStepPython, compact)
+      ->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_TrainStepPython/compact/tuned", BM_TrainStepPython, compact_tuned)
       ->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_TrainStepCpp/compact/nocache", BM_TrainStepCpp, compact_nocache)
       ->Iterations(plan.steps)->UseRealTime()->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_TrainStepCpp/googlenet", BM_TrainStepCpp, googlenet)
       ->Iterations(plan.googlenet_steps)->UseRealTime()->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_TrainStepPython/googlenet", BM_TrainStepPython, googlenet)
+      ->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_TrainStepPython/googlenet/tuned", BM_TrainStepPython, googlenet_tuned)
       ->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
   for (int batch : {64, 16}) {
     benchmark::RegisterBenchmark("BM_LossBeta", BM_LossBeta)->Arg(batch)->UseRealTime()
@@ -363,6 +384,7 @@ int main(int argc, char** argv) {
       break;
     }
   }
+  gt::retain_freed_memory();  // as `geomloss train` (trainers/memory.h); not in the Python child
   torch::set_num_threads(kThreads);
   std::printf("train_step_bench: torch threads %d, loader workers %d, load average %.2f at start\n",
               torch::get_num_threads(), kWorkers, load_average());
@@ -389,6 +411,11 @@ int main(int argc, char** argv) {
       std::printf("  %-10s C++ %8.2f   Python %8.2f   C++ / Python %5.2fx", name, cpp, py, py > 0 ? cpp / py : 0.0);
       if (nocache > 0 && py > 0) std::printf("   (C++ without the image cache %.2f, %.2fx)", nocache, nocache / py);
       std::printf("\n");
+      const double tuned = get(reporter.images_per_s, std::string("BM_TrainStepPython/") + name + "/tuned");
+      if (tuned > 0) {
+        std::printf("  %-10s Python with channels-last and the kept heap %8.2f   C++ / it %5.2fx\n", "", tuned,
+                    cpp / tuned);
+      }
     }
   }
   std::printf("loss ops (forward + backward) as a share of the C++ step:\n");

@@ -13,6 +13,7 @@ add_library(geomloss_trainers
   src/run_files.cpp
   src/training.cpp
   src/prediction.cpp
+  src/memory.cpp
 )
 target_include_directories(geomloss_trainers
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -7,7 +7,7 @@ with PIL, Resize + RandomCrop + ToTensor + Normalize(0.5, 0.5) (pixels to [-1, 1
 in train mode, the beta-weighted L1 loss (paper eq. 3) with tensor ops, Adam.
 
   /usr/bin/python3 bench/python/train_step.py --labels LABELS.csv --backbone compact \
-      --batch 64 --warmup 2 --steps 8
+      --batch 64 --warmup 2 --steps 8 [--channels-last]
 
 LABELS.csv (written by the C++ bench): one line per training image, "path,x,y,z,qw,qx,qy,qz"
 (label-frame centre, unit quaternion w >= 0). After the timed steps it prints two lines: the
@@ -147,6 +147,8 @@ def main():
     p.add_argument("--resize", type=int, default=256)
     p.add_argument("--crop", type=int, default=224)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--channels-last", action="store_true",
+                   help="model and images in channels-last (NHWC), as the C++ trainer runs on the CPU")
     a = p.parse_args()
 
     torch.set_num_threads(a.threads)
@@ -158,6 +160,8 @@ def main():
                         batch_sampler=BatchSampler(EndlessPermutations(len(rows), a.seed), a.batch, drop_last=True),
                         num_workers=a.workers, persistent_workers=a.workers > 0)
     model = PoseNet(Compact() if a.backbone == "compact" else googlenet())
+    layout = torch.channels_last if a.channels_last else torch.contiguous_format
+    model = model.to(memory_format=layout)
     model.train()
     optimizer = torch.optim.Adam(model.parameters(), lr=a.lr)
 
@@ -169,7 +173,7 @@ def main():
         t0 = time.perf_counter()
         images, x_label, q_label = next(batches)
         t1 = time.perf_counter()
-        x, q = model(images)
+        x, q = model(images.contiguous(memory_format=layout))
         t2 = time.perf_counter()
         loss = beta_loss(x, q, x_label, q_label, a.beta)
         value = loss.item()  # the value a trainer logs

@@ -5,6 +5,9 @@ geomloss_add_test(trainers_data_test SOURCES data_pipeline_test.cpp
                   LIBS geomloss_trainers geomloss_synthetic opencv_core opencv_imgproc opencv_imgcodecs LABELS torch)
 target_include_directories(trainers_data_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
+# The heap policy of training (trainers/memory.h), read off glibc's counters.
+geomloss_add_test(trainers_memory_test SOURCES memory_test.cpp LIBS geomloss_trainers LABELS torch)
+
 # PoseNet's backbones; the torchvision comparison runs /usr/bin/python3 with python3-torchvision.
 geomloss_add_test(trainers_posenet_test SOURCES posenet_test.cpp LIBS geomloss_trainers LABELS torch)
 target_compile_definitions(trainers_posenet_test PRIVATE

@@ -8,6 +8,7 @@
 
 #include "geomloss/trainers/checkpoint.h"
 #include "geomloss/trainers/data.h"
+#include "geomloss/trainers/memory.h"
 
 namespace geomloss::trainers {
 
@@ -39,6 +40,7 @@ std::vector<Prediction> predict(LoadedRun& run, const sfm::Dataset& dataset, con
   lo.workers = options.workers;
   lo.cache_mib = 0;  // each image is read once
   BatchLoader loader(samples, lo);
+  retain_freed_memory();
   const auto device = run.model->parameters().front().device();
   torch::NoGradGuard no_grad;
   std::vector<Prediction> out;

@@ -19,6 +19,7 @@
 #include "geomloss/torch/ops.h"
 #include "geomloss/trainers/checkpoint.h"
 #include "geomloss/trainers/data.h"
+#include "geomloss/trainers/memory.h"
 #include "geomloss/trainers/posenet.h"
 #include "run_files.h"
 
@@ -246,6 +247,7 @@ TrainResult train(TrainSettings settings, bool resume, const TrainHooks& hooks) 
                              "continue it, or choose another --out");
   }
   validate(settings);
+  retain_freed_memory();
   torch::set_num_threads(settings.threads > 0 ? settings.threads
                                               : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   const torch::Device device = pick_device(settings.device);
