@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "torch_commands.h"
 #include "step_runner.h"
 #include "geomloss/evaluation/paper_results.h"
 #include "geomloss/evaluation/results.h"
@@ -264,10 +265,7 @@ void run_demo(const DemoOptions& o) {
 
 void add_demo_command(CLI::App& app) {
   auto o = std::make_shared<DemoOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "demo",
-      "The paper's experiment on the embedded synthetic scenes: synthesise, train every loss, evaluate, run the "
-      "baseline, write DIR/index.md and DIR/index.html (docs/reproducing.md)");
+  CLI::App* cmd = app.add_subcommand("demo", torch_command_description("demo"));
   cmd->add_option("--out", o->out, "Demo directory (datasets, runs, evaluations, report)")->capture_default_str();
   cmd->add_flag("--quick", o->quick, "Small scenes and short training: about 3 minutes on two cores");
   cmd->add_flag("--force", o->force, "Redo every step, even those cached from an earlier demo");

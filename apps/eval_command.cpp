@@ -8,6 +8,7 @@
 #include <torch/utils.h>
 
 #include "commands.h"
+#include "torch_commands.h"
 #include "geomloss/evaluation/results.h"
 #include "geomloss/trainers/checkpoint.h"
 #include "geomloss/trainers/prediction.h"
@@ -164,7 +165,7 @@ void run_eval(const EvalOptions& o) {
 
 void add_eval_command(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
-  CLI::App* cmd = app.add_subcommand("eval", "Evaluate a trained run on a dataset split (docs/evaluation.md)");
+  CLI::App* cmd = app.add_subcommand("eval", torch_command_description("eval"));
   cmd->add_option("--data", o->data, "Dataset directory")->required();
   cmd->add_option("--run", o->run, "Run directory (its final checkpoint) or a checkpoint file");
   cmd->add_flag("--mean-pose", o->mean_pose,

@@ -12,6 +12,8 @@
 
 #include <fmt/format.h>
 
+#include "sibling_binary.h"
+
 extern char** environ;
 
 namespace geomloss::apps {
@@ -19,11 +21,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string self_exe() {
-  std::error_code ec;
-  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) throw std::runtime_error("cannot find the geomloss binary itself (/proc/self/exe)");
-  return p.string();
+// The steps run through geomloss, not this process's geomloss-torch, so the steps that need no
+// LibTorch (synth, localize, tables) do not load it; train and eval get handed on.
+std::string step_binary() {
+  const fs::path light = sibling_binary("geomloss");
+  return fs::exists(light) ? light.string() : running_binary().string();
 }
 
 std::string join(const std::vector<std::string>& args) {
@@ -41,7 +43,7 @@ std::string read_text(const fs::path& p) {
 
 }  // namespace
 
-StepRunner::StepRunner(bool force) : force_(force), exe_(self_exe()) {}
+StepRunner::StepRunner(bool force) : force_(force), exe_(step_binary()) {}
 
 const StepRecord& StepRunner::run(const std::string& name, const std::vector<std::string>& args,
                                   const fs::path& out, const fs::path& done_file) {

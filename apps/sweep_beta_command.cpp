@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "commands.h"
+#include "torch_commands.h"
 #include "geomloss/evaluation/plots.h"
 #include "geomloss/evaluation/results.h"
 #include "step_runner.h"
@@ -79,8 +80,7 @@ void run_sweep(const SweepOptions& o) {
 
 void add_sweep_beta_command(CLI::App& app) {
   auto o = std::make_shared<SweepOptions>();
-  CLI::App* cmd = app.add_subcommand(
-      "sweep-beta", "Train and evaluate one beta-loss run per beta and plot the errors against beta (paper Figure 2)");
+  CLI::App* cmd = app.add_subcommand("sweep-beta", torch_command_description("sweep-beta"));
   cmd->add_option("--data", o->data, "Dataset directory")->required();
   cmd->add_option("--out", o->out, "Sweep directory (runs/, evals/, beta_sweep.png/.svg)")->required();
   cmd->add_option("--betas", o->betas, "Comma-separated betas")->capture_default_str();

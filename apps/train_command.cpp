@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "commands.h"
+#include "torch_commands.h"
 #include "geomloss/trainers/training.h"
 #include "progress.h"
 
@@ -66,8 +67,7 @@ void run_train(TrainCliOptions& o, const CLI::App& cmd) {
 void add_train_command(CLI::App& app) {
   auto o = std::make_shared<TrainCliOptions>();
   tr::TrainSettings& s = o->s;
-  CLI::App* cmd = app.add_subcommand(
-      "train", "Train or fine-tune PoseNet on a dataset directory with the paper's losses (docs/training.md)");
+  CLI::App* cmd = app.add_subcommand("train", torch_command_description("train"));
   cmd->add_option("--data", s.data, "Dataset directory (geomloss import / synth)")->required();
   cmd->add_option("--out", s.out, "Run directory to write (log.jsonl, checkpoints/, summary.json)")->required();
   cmd->add_option("--loss", o->loss,

@@ -19,3 +19,10 @@ if(TARGET geomloss_trainers)
   target_compile_definitions(apps_sweep_beta_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
   add_dependencies(apps_sweep_beta_cli_test geomloss)
 endif()
+
+# geomloss without LibTorch, handing train/eval/demo/sweep-beta to geomloss-torch.
+if(TARGET geomloss_trainers)
+  geomloss_add_test(apps_torch_binary_cli_test SOURCES torch_binary_cli_test.cpp LABELS torch)
+  target_compile_definitions(apps_torch_binary_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
+  add_dependencies(apps_torch_binary_cli_test geomloss)
+endif()
