@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "model_source.h"
 #include "geomloss/sfm/colmap_io.h"
+#include "geomloss/sfm/nvm_io.h"
 #include "geomloss/sfm/scene_statistics.h"
 
 namespace geomloss::apps {
@@ -41,13 +42,17 @@ struct Summary {
   std::string format;
 };
 
-// A COLMAP binary model is summarised in one streaming pass (no Scene: several times faster
-// and smaller on large models, with the same checks and numbers); anything else is loaded.
+// A COLMAP binary model or an NVM file is summarised in one streaming pass (no Scene: several
+// times faster and smaller on large models, with the same checks and numbers); anything else
+// is loaded. An NVM file's first model, as load_model() takes.
 Summary summarise(const ModelSource& source) {
   const std::filesystem::path path(source.path);
   if (std::filesystem::is_directory(path) &&
       sfm::detect_colmap_format(path) == sfm::ColmapFormat::kBinary) {
     return {sfm::compute_colmap_binary_statistics(path), "colmap"};
+  }
+  if (path.extension() == ".nvm" && std::filesystem::is_regular_file(path)) {
+    return {sfm::compute_nvm_statistics(path), "nvm"};
   }
   const LoadedModel loaded = load_model(source);
   Summary summary{sfm::compute_statistics(loaded.scene), loaded.format};

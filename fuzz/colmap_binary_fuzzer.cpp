@@ -10,28 +10,8 @@
 #include "fuzz_common.h"
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/sfm/scene_statistics.h"
+#include "same_statistics.h"
 
-namespace {
-
-bool same_extent(const geomloss::sfm::Extent& a, const geomloss::sfm::Extent& b) {
-  return a.empty == b.empty && a.min == b.min && a.max == b.max;
-}
-
-// Exact equality: both paths sum in id order.
-bool same_statistics(const geomloss::sfm::SceneStatistics& a, const geomloss::sfm::SceneStatistics& b) {
-  return a.cameras == b.cameras && a.images == b.images &&
-         a.registered_images == b.registered_images && a.points == b.points &&
-         a.observations == b.observations && a.mean_track_length == b.mean_track_length &&
-         a.mean_observations_per_image == b.mean_observations_per_image &&
-         a.mean_reprojection_error == b.mean_reprojection_error &&
-         same_extent(a.point_extent, b.point_extent) &&
-         same_extent(a.centre_extent, b.centre_extent) &&
-         a.min_visible_per_image == b.min_visible_per_image &&
-         a.median_visible_per_image == b.median_visible_per_image &&
-         a.max_visible_per_image == b.max_visible_per_image;
-}
-
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace geomloss;
@@ -69,7 +49,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       const std::optional<sfm::SceneStatistics> streamed =
           sfm::try_colmap_binary_statistics(c2, i2, p2, "model");
       if (expected.has_value() != streamed.has_value()) __builtin_trap();
-      if (expected && !same_statistics(*expected, *streamed)) __builtin_trap();
+      if (expected && !fuzz::same_statistics(*expected, *streamed)) __builtin_trap();
     }
   } catch (const sfm::FormatError&) {
   }

@@ -1,19 +1,38 @@
 // VisualSFM NVM (nvm_io.h): the input is the file, read twice (default options, then
 // NvmMeasurementOrigin::kTopLeft with image sizes for "a.jpg" and "b.jpg", so both principal
-// point paths run).
+// point paths run), and once more by the streaming statistics of `geomloss inspect`
+// (compute_nvm_statistics), which must accept exactly the files read_nvm accepts (with the
+// same error) and agree with compute_statistics on the first model (else the target traps).
 #include <cstdint>
+#include <optional>
+#include <string>
 
 #include "fuzz_common.h"
 #include "geomloss/sfm/nvm_io.h"
+#include "same_statistics.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace geomloss;
   const std::string_view bytes = fuzz::as_view(data, size);
+  std::optional<sfm::SceneStatistics> expected;
+  std::string expected_error;
   try {
     auto in = fuzz::as_stream(bytes);
     const sfm::NvmFile file = sfm::read_nvm(in, "fuzz.nvm");
     (void)file.largest_model();
-  } catch (const sfm::FormatError&) {
+    if (!file.models.empty()) expected = sfm::compute_statistics(file.models[0].scene);
+  } catch (const sfm::FormatError& e) {
+    expected_error = std::to_string(e.position()) + e.what();
+  }
+  try {
+    auto in = fuzz::as_stream(bytes);
+    const sfm::SceneStatistics streamed = sfm::compute_nvm_statistics(in, "fuzz.nvm");
+    if (!expected || !fuzz::same_statistics(*expected, streamed)) __builtin_trap();
+  } catch (const sfm::FormatError& e) {
+    // Either read_nvm failed the same way, or the file has no model (then it is not an error
+    // for read_nvm, but it is for the statistics of model 0).
+    if (expected) __builtin_trap();
+    if (!expected_error.empty() && expected_error != std::to_string(e.position()) + e.what()) __builtin_trap();
   }
   try {
     sfm::NvmReadOptions options;

@@ -1,6 +1,8 @@
 // VisualSFM NVM_V3 reader. Layout and conversion: nvm_io.h and docs/formats.md.
 #include "geomloss/sfm/nvm_io.h"
 
+#include <algorithm>
+#include <array>
 #include <fstream>
 #include <istream>
 #include <limits>
@@ -11,6 +13,35 @@
 namespace geomloss::sfm {
 namespace {
 
+// One camera line, checked (finite numbers, f > 0, a usable q).
+struct CameraLine {
+  std::string_view name;
+  double focal = 0;
+  std::array<double, 4> q;  // w, x, y, z (world to camera)
+  Eigen::Vector3d centre;
+  double r = 0;
+};
+
+// One measurement of a point line, checked (camera index in range).
+struct Measurement {
+  std::uint32_t camera = 0;  // 0-based camera line
+  std::uint64_t feature = 0;
+  Eigen::Vector2d xy;        // (mx, my) as written
+};
+
+// What the parser hands on, record by record, once each record has passed every check: the
+// Scene builder of read_nvm, or the counters of compute_nvm_statistics. Both see the same
+// parse, so they accept and reject the same files.
+class NvmSink {
+ public:
+  virtual ~NvmSink() = default;
+  virtual void begin_model(std::size_t index, std::uint64_t line) = 0;
+  virtual void camera(image_t id, const CameraLine& c, std::uint64_t line) = 0;
+  virtual void point(point3D_t id, const Eigen::Vector3d& xyz, const std::array<std::uint8_t, 3>& rgb,
+                     const std::vector<Measurement>& measurements, std::uint64_t line) = 0;
+  virtual void end_model() = 0;
+};
+
 // The shortest camera line ("a" and ten 1-character numbers, blank-separated, "\n") and the
 // shortest point line ("0 0 0 0 0 0 0\n"): a count is checked against them before the list
 // is read, so a header claiming 10^12 records in a small file fails at once.
@@ -19,16 +50,19 @@ constexpr std::uint64_t kMinPointLineBytes = 14;
 
 class NvmParser {
  public:
-  NvmParser(std::istream& in, const std::string& path, const NvmReadOptions& options)
-      : in_(in), path_(path), options_(options), lines_(in, path), line_fields_(lines_) {}
+  // Header, end marker and PLY list go to `file` (its models are the sink's business).
+  NvmParser(std::istream& in, const std::string& path, NvmFile& file, NvmSink& sink)
+      : in_(in), path_(path), lines_(in, path), line_fields_(lines_), file_(file), sink_(sink) {}
 
-  NvmFile parse() {
+  std::size_t models() const { return models_; }
+
+  void parse() {
     read_header();
     for (;;) {
       if (!next_line_skipping(/*comments=*/true)) break;  // COLMAP ends after the last model
       const TextFields f(lines_);
       if (f.size() != 1) {
-        f.fail("expected the camera count of model " + std::to_string(file_.models.size()) +
+        f.fail("expected the camera count of model " + std::to_string(models_) +
                " (one integer; 0 ends the models), got " + std::to_string(f.size()) + " fields");
       }
       const std::uint64_t num_cameras = f.to_uint64(0, "the camera count (0 ends the models)");
@@ -40,7 +74,6 @@ class NvmParser {
       read_model(num_cameras);
     }
     if (in_.bad()) lines_.fail("read error");
-    return std::move(file_);
   }
 
  private:
@@ -105,25 +138,22 @@ class NvmParser {
   }
 
   void read_model(std::uint64_t num_cameras) {
-    const std::size_t model_index = file_.models.size();
+    const std::size_t model_index = models_;
     const std::string model_name = "model " + std::to_string(model_index);
     check_count(num_cameras, kMinCameraLineBytes, model_name + ": camera");
     if (num_cameras >= kInvalidImageId) {
       lines_.fail(model_name + ": camera count " + std::to_string(num_cameras) +
                   " exceeds the image ids available (below 4294967295)");
     }
-    NvmModel model;
-    model.line = lines_.line_number();
-    cameras_.clear();  // not reserved: on a pipe the count is unchecked
-    Scene& scene = model.scene;
-    scene.source.cameras.path = scene.source.images.path = scene.source.points3D.path = path_;
+    sink_.begin_model(model_index, lines_.line_number());
+    observations_.clear();  // not reserved: on a pipe the count is unchecked
 
     for (std::uint64_t i = 0; i < num_cameras; ++i) {
       if (!next_line_skipping(/*comments=*/false)) {
         fail_at_end("camera line " + std::to_string(i + 1) + " of " + std::to_string(num_cameras) +
                     " of " + model_name + " (name f qw qx qy qz cx cy cz r 0)");
       }
-      read_camera(static_cast<image_t>(i + 1), model);
+      read_camera(static_cast<image_t>(i + 1));
     }
 
     if (!next_line_skipping(/*comments=*/true)) {
@@ -142,12 +172,13 @@ class NvmParser {
         fail_at_end("point line " + std::to_string(j + 1) + " of " + std::to_string(num_points) +
                     " of " + model_name + " (x y z r g b n (img feat mx my)*n)");
       }
-      read_point(j + 1, num_cameras, model);
+      read_point(j + 1, num_cameras);
     }
-    file_.models.push_back(std::move(model));
+    sink_.end_model();
+    ++models_;
   }
 
-  void read_camera(image_t id, NvmModel& model) {
+  void read_camera(image_t id) {
     static const char* const kLayout = "name f qw qx qy qz cx cy cz r 0";
     line_fields_.reload();
     const TextFields& f = line_fields_;
@@ -159,25 +190,117 @@ class NvmParser {
     const std::string& line = lines_.line();
     std::string_view name(line.data(), static_cast<std::size_t>(f[n0].data() - line.data()));
     if (name.substr(0, 3) == "\xEF\xBB\xBF") name.remove_prefix(3);
-    name = trim_blanks(name);
-
-    const double focal = f.to_finite_double(n0, "the focal length f");
-    if (!(focal > 0)) f.fail_field(n0, "a positive focal length f");
-    Image image;
-    image.id = id;
-    image.camera_id = id;
-    image.name = std::string(name);
+    CameraLine c;
+    c.name = trim_blanks(name);
+    c.focal = f.to_finite_double(n0, "the focal length f");
+    if (!(c.focal > 0)) f.fail_field(n0, "a positive focal length f");
     static const char* const kQ[4] = {"qw", "qx", "qy", "qz"};
-    for (int i = 0; i < 4; ++i) image.q[i] = f.to_finite_double(n0 + 1 + i, kQ[i]);
-    if (!is_usable_quaternion(image.q)) {
+    for (int i = 0; i < 4; ++i) c.q[i] = f.to_finite_double(n0 + 1 + i, kQ[i]);
+    if (!is_usable_quaternion(c.q)) {
       f.fail("quaternion qw qx qy qz is zero, or too small or too large to normalise; expected a rotation");
     }
     static const char* const kC[3] = {"the centre cx", "the centre cy", "the centre cz"};
-    Eigen::Vector3d centre;
-    for (int i = 0; i < 3; ++i) centre[i] = f.to_finite_double(n0 + 5 + i, kC[i]);
-    const double r = f.to_finite_double(n0 + 8, "the radial distortion r");
+    for (int i = 0; i < 3; ++i) c.centre[i] = f.to_finite_double(n0 + 5 + i, kC[i]);
+    c.r = f.to_finite_double(n0 + 8, "the radial distortion r");
     f.to_finite_double(n0 + 9, "the number 0 that ends a camera line");
-    image.set_centre(centre);
+    observations_.push_back(0);
+    sink_.camera(id, c, lines_.line_number());
+  }
+
+  void read_point(point3D_t id, std::uint64_t num_cameras) {
+    static const char* const kLayout = "x y z r g b n (img feat mx my)*n";
+    line_fields_.reload();
+    const TextFields& f = line_fields_;
+    f.expect_at_least(7, kLayout);
+    const std::uint64_t n = f.to_uint64(6, "the measurement count n");
+    const std::size_t rest = f.size() - 7;
+    if (n > rest / 4 || rest != 4 * n) {
+      f.fail("expected " + std::string(kLayout) + " with n = " + std::to_string(n) +
+             ": 7 + 4n fields, got " + std::to_string(f.size()));
+    }
+    Eigen::Vector3d xyz;
+    static const char* const kX[3] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) xyz[i] = f.to_finite_double(i, kX[i]);
+    std::array<std::uint8_t, 3> rgb;
+    static const char* const kRgb[3] = {"r", "g", "b"};
+    for (int i = 0; i < 3; ++i) rgb[i] = f.to_uint8(3 + i, kRgb[i]);
+
+    measurements_.resize(static_cast<std::size_t>(n));  // bounded by the fields on the line
+    for (std::size_t m = 0; m < n; ++m) {
+      const std::size_t b = 7 + 4 * m;
+      Measurement& meas = measurements_[m];
+      const std::uint64_t cam = f.to_uint64(b, "a camera index (img)");
+      if (cam >= num_cameras) {
+        f.fail_field(b, "a camera index below " + std::to_string(num_cameras) +
+                            " (0-based; the model has " + std::to_string(num_cameras) +
+                            " cameras)");
+      }
+      meas.camera = static_cast<std::uint32_t>(cam);
+      meas.feature = f.to_uint64(b + 1, "a feature index (feat)");
+      meas.xy = Eigen::Vector2d(f.to_finite_double(b + 2, "mx"), f.to_finite_double(b + 3, "my"));
+      std::uint64_t& seen = observations_[static_cast<std::size_t>(cam)];
+      if (seen >= std::numeric_limits<point2D_t>::max()) {
+        f.fail_field(b, "at most 2^32 - 1 observations per image");
+      }
+      ++seen;
+    }
+    sink_.point(id, xyz, rgb, measurements_, lines_.line_number());
+  }
+
+  // After the "0" that ends the models: '#' comments, then "K i1 .. iK" (model indices).
+  void read_ply_section() {
+    if (!next_line_skipping(/*comments=*/true)) return;
+    const TextFields f(lines_);
+    const std::uint64_t k = f.to_uint64(0, "the number of PLY files");
+    if (k != f.size() - 1) {
+      f.fail("expected the PLY list 'K i1 .. iK' with K = " + std::to_string(k) + ": " +
+             std::to_string(k + 1) + " fields, got " + std::to_string(f.size()));
+    }
+    for (std::size_t i = 1; i < f.size(); ++i) {
+      const std::uint64_t m = f.to_uint64(i, "a model index");
+      if (m >= models_) {
+        f.fail_field(i, "a model index below " + std::to_string(models_) +
+                            " (the file has " + std::to_string(models_) + " models)");
+      }
+      file_.ply_models.push_back(static_cast<std::size_t>(m));
+    }
+    if (next_line_skipping(/*comments=*/true)) {
+      lines_.fail("expected the end of the file after the PLY list, got more data");
+    }
+  }
+
+  std::istream& in_;
+  std::string path_;
+  LineReader lines_;
+  TextFields line_fields_;  // the fields of camera and point lines, storage reused
+  NvmFile& file_;
+  NvmSink& sink_;
+  std::size_t models_ = 0;                   // models read so far
+  std::vector<std::uint64_t> observations_;  // per camera line of the current model
+  std::vector<Measurement> measurements_;    // of the current point line, storage reused
+};
+
+// read_nvm's sink: each model becomes a Scene in COLMAP's conventions (nvm_io.h).
+class SceneBuilder final : public NvmSink {
+ public:
+  SceneBuilder(NvmFile& file, const std::string& path, const NvmReadOptions& options)
+      : file_(file), path_(path), options_(options) {}
+
+  void begin_model(std::size_t, std::uint64_t line) override {
+    model_ = NvmModel();
+    model_.line = line;
+    Scene& scene = model_.scene;
+    scene.source.cameras.path = scene.source.images.path = scene.source.points3D.path = path_;
+    cameras_.clear();
+  }
+
+  void camera(image_t id, const CameraLine& c, std::uint64_t here) override {
+    Image image;
+    image.id = id;
+    image.camera_id = id;
+    image.name = std::string(c.name);
+    image.q = c.q;
+    image.set_centre(c.centre);
 
     Camera camera;
     camera.id = id;
@@ -194,118 +317,127 @@ class NvmParser {
       cx = 0.5 * static_cast<double>(camera.width);
       cy = 0.5 * static_cast<double>(camera.height);
     } else {
-      model.images_without_principal_point.push_back(id);
+      model_.images_without_principal_point.push_back(id);
     }
-    const double k = -r;
+    const double k = -c.r;
     if (file_.fixed_k && file_.fixed_k->fx != file_.fixed_k->fy) {
       camera.model = CameraModelId::kOpenCV;
       camera.params = {file_.fixed_k->fx, file_.fixed_k->fy, cx, cy, k, 0, 0, 0};
     } else {
       camera.model = CameraModelId::kSimpleRadial;
-      camera.params = {file_.fixed_k ? file_.fixed_k->fx : focal, cx, cy, k};
+      camera.params = {file_.fixed_k ? file_.fixed_k->fx : c.focal, cx, cy, k};
     }
 
-    Scene& scene = model.scene;
-    const std::uint64_t here = lines_.line_number();
+    Scene& scene = model_.scene;
     scene.source.cameras.records.push_back({id, here, here});
     scene.source.images.records.push_back({id, here, here});
     // Ids are 1, 2, ...: each record goes at the end of its map.
     scene.cameras.emplace_hint(scene.cameras.end(), id, std::move(camera));
     Image& stored = scene.images.emplace_hint(scene.images.end(), id, std::move(image))->second;
     std::vector<std::uint64_t>& features =
-        model.feature_indices.emplace_hint(model.feature_indices.end(), id,
-                                           std::vector<std::uint64_t>())->second;
+        model_.feature_indices.emplace_hint(model_.feature_indices.end(), id,
+                                            std::vector<std::uint64_t>())->second;
     cameras_.push_back({&stored, &features, Eigen::Vector2d(cx, cy)});
   }
 
-  void read_point(point3D_t id, std::uint64_t num_cameras, NvmModel& model) {
-    static const char* const kLayout = "x y z r g b n (img feat mx my)*n";
-    line_fields_.reload();
-    const TextFields& f = line_fields_;
-    f.expect_at_least(7, kLayout);
-    const std::uint64_t n = f.to_uint64(6, "the measurement count n");
-    const std::size_t rest = f.size() - 7;
-    if (n > rest / 4 || rest != 4 * n) {
-      f.fail("expected " + std::string(kLayout) + " with n = " + std::to_string(n) +
-             ": 7 + 4n fields, got " + std::to_string(f.size()));
-    }
+  void point(point3D_t id, const Eigen::Vector3d& xyz, const std::array<std::uint8_t, 3>& rgb,
+             const std::vector<Measurement>& measurements, std::uint64_t here) override {
     Point3D point;
     point.id = id;
-    static const char* const kX[3] = {"x", "y", "z"};
-    for (int i = 0; i < 3; ++i) point.xyz[i] = f.to_finite_double(i, kX[i]);
-    static const char* const kRgb[3] = {"r", "g", "b"};
-    for (int i = 0; i < 3; ++i) point.rgb[i] = f.to_uint8(3 + i, kRgb[i]);
+    point.xyz = xyz;
+    for (int i = 0; i < 3; ++i) point.rgb[i] = rgb[i];
     point.error = -1;
-
-    Scene& scene = model.scene;
-    point.track.reserve(static_cast<std::size_t>(n));  // bounded by the fields on the line
-    for (std::size_t m = 0; m < n; ++m) {
-      const std::size_t b = 7 + 4 * m;
-      const std::uint64_t cam = f.to_uint64(b, "a camera index (img)");
-      if (cam >= num_cameras) {
-        f.fail_field(b, "a camera index below " + std::to_string(num_cameras) +
-                            " (0-based; the model has " + std::to_string(num_cameras) +
-                            " cameras)");
-      }
-      const std::uint64_t feature = f.to_uint64(b + 1, "a feature index (feat)");
-      Eigen::Vector2d xy(f.to_finite_double(b + 2, "mx"), f.to_finite_double(b + 3, "my"));
-      const image_t image_id = static_cast<image_t>(cam + 1);
-      const CameraLine& line = cameras_[static_cast<std::size_t>(cam)];
-      if (options_.measurement_origin == NvmMeasurementOrigin::kPrincipalPoint) {
-        xy += line.principal_point;
-      }
-      Image& image = *line.image;
-      if (image.points2D.size() >= std::numeric_limits<point2D_t>::max()) {
-        f.fail_field(b, "at most 2^32 - 1 observations per image");
-      }
+    point.track.reserve(measurements.size());
+    const bool relative = options_.measurement_origin == NvmMeasurementOrigin::kPrincipalPoint;
+    for (const Measurement& m : measurements) {
+      const CameraEntry& camera = cameras_[m.camera];
+      Image& image = *camera.image;
       Point2D p;
-      p.xy = xy;
+      p.xy = relative ? Eigen::Vector2d(m.xy + camera.principal_point) : m.xy;
       p.point3D_id = id;
-      point.track.push_back({image_id, static_cast<point2D_t>(image.points2D.size())});
+      point.track.push_back({static_cast<image_t>(m.camera + 1), static_cast<point2D_t>(image.points2D.size())});
       image.points2D.push_back(p);
-      line.features->push_back(feature);
+      camera.features->push_back(m.feature);
     }
-    const std::uint64_t here = lines_.line_number();
+    Scene& scene = model_.scene;
     scene.source.points3D.records.push_back({id, here, here});
     scene.points3D.emplace_hint(scene.points3D.end(), id, std::move(point));  // ids ascend
   }
 
-  // After the "0" that ends the models: '#' comments, then "K i1 .. iK" (model indices).
-  void read_ply_section() {
-    if (!next_line_skipping(/*comments=*/true)) return;
-    const TextFields f(lines_);
-    const std::uint64_t k = f.to_uint64(0, "the number of PLY files");
-    if (k != f.size() - 1) {
-      f.fail("expected the PLY list 'K i1 .. iK' with K = " + std::to_string(k) + ": " +
-             std::to_string(k + 1) + " fields, got " + std::to_string(f.size()));
-    }
-    for (std::size_t i = 1; i < f.size(); ++i) {
-      const std::uint64_t m = f.to_uint64(i, "a model index");
-      if (m >= file_.models.size()) {
-        f.fail_field(i, "a model index below " + std::to_string(file_.models.size()) +
-                            " (the file has " + std::to_string(file_.models.size()) + " models)");
-      }
-      file_.ply_models.push_back(static_cast<std::size_t>(m));
-    }
-    if (next_line_skipping(/*comments=*/true)) {
-      lines_.fail("expected the end of the file after the PLY list, got more data");
-    }
-  }
+  void end_model() override { file_.models.push_back(std::move(model_)); }
 
-  std::istream& in_;
-  std::string path_;
+ private:
+  NvmFile& file_;
+  const std::string& path_;
   const NvmReadOptions& options_;
-  LineReader lines_;
-  TextFields line_fields_;  // the fields of camera and point lines, storage reused
-  NvmFile file_;
+  NvmModel model_;
   // The camera lines of the model being read, by 0-based index: a point's measurements
   // reach their image through this table rather than through three std::map lookups each.
-  struct CameraLine {
-    Image* image;                          // in model.scene.images (map nodes do not move)
-    std::vector<std::uint64_t>* features;  // in model.feature_indices
+  struct CameraEntry {
+    Image* image;                          // in model_.scene.images (map nodes do not move)
+    std::vector<std::uint64_t>* features;  // in model_.feature_indices
     Eigen::Vector2d principal_point;
   };
-  std::vector<CameraLine> cameras_;
+  std::vector<CameraEntry> cameras_;
+};
+
+// compute_nvm_statistics' sink: compute_statistics' numbers for one model, from counters.
+class StatisticsCounter final : public NvmSink {
+ public:
+  explicit StatisticsCounter(std::size_t wanted) : wanted_(wanted) {}
+
+  void begin_model(std::size_t index, std::uint64_t) override { active_ = index == wanted_; }
+
+  void camera(image_t, const CameraLine& c, std::uint64_t) override {
+    if (!active_) return;
+    // The centre as a Scene gives it back (through t = -R c), to the last bit.
+    Image image;
+    image.q = c.q;
+    image.set_centre(c.centre);
+    s_.centre_extent.add(image.centre());
+    visible_.push_back(0);
+  }
+
+  void point(point3D_t, const Eigen::Vector3d& xyz, const std::array<std::uint8_t, 3>&,
+             const std::vector<Measurement>& measurements, std::uint64_t) override {
+    if (!active_) return;
+    ++s_.points;
+    s_.point_extent.add(xyz);
+    track_sum_ += measurements.size();
+    for (const Measurement& m : measurements) ++visible_[m.camera];
+  }
+
+  void end_model() override {
+    if (!active_) return;
+    found_ = true;
+    s_.cameras = s_.images = s_.registered_images = visible_.size();
+    for (const std::size_t n : visible_) s_.observations += n;
+    if (s_.points > 0) s_.mean_track_length = static_cast<double>(track_sum_) / s_.points;
+    if (s_.registered_images > 0) {
+      s_.mean_observations_per_image = static_cast<double>(s_.observations) / s_.registered_images;
+    }
+    // NVM points have no error (-1): the mean stays 0, as compute_statistics gives.
+    std::sort(visible_.begin(), visible_.end());
+    if (!visible_.empty()) {
+      const std::size_t n = visible_.size();
+      s_.min_visible_per_image = visible_.front();
+      s_.max_visible_per_image = visible_.back();
+      s_.median_visible_per_image = n % 2 == 1 ? static_cast<double>(visible_[n / 2])
+                                               : 0.5 * (static_cast<double>(visible_[n / 2 - 1]) + visible_[n / 2]);
+    }
+    active_ = false;
+  }
+
+  bool found() const { return found_; }
+  const SceneStatistics& statistics() const { return s_; }
+
+ private:
+  std::size_t wanted_;
+  bool active_ = false;
+  bool found_ = false;
+  SceneStatistics s_;
+  std::size_t track_sum_ = 0;
+  std::vector<std::size_t> visible_;  // observations per camera line
 };
 
 }  // namespace
@@ -319,8 +451,10 @@ std::optional<std::size_t> NvmFile::largest_model() const {
 }
 
 NvmFile read_nvm(std::istream& in, const std::string& path, const NvmReadOptions& options) {
-  NvmParser parser(in, path, options);
-  return parser.parse();
+  NvmFile file;
+  SceneBuilder builder(file, path, options);
+  NvmParser(in, path, file, builder).parse();
+  return file;
 }
 
 NvmFile read_nvm(const std::filesystem::path& path, const NvmReadOptions& options) {
@@ -329,15 +463,33 @@ NvmFile read_nvm(const std::filesystem::path& path, const NvmReadOptions& option
   return read_nvm(in, path.string(), options);
 }
 
+namespace {
+[[noreturn]] void fail_no_model(const std::string& path, std::size_t models, std::size_t index) {
+  throw FormatError(path, "has " + std::to_string(models) + " models; model " + std::to_string(index) +
+                              " was asked for");
+}
+}  // namespace
+
 NvmModel read_nvm_model(const std::filesystem::path& path, const NvmReadOptions& options,
                         std::size_t index) {
   NvmFile file = read_nvm(path, options);
-  if (index >= file.models.size()) {
-    throw FormatError(path.string(), "has " + std::to_string(file.models.size()) +
-                                         " models; model " + std::to_string(index) +
-                                         " was asked for");
-  }
+  if (index >= file.models.size()) fail_no_model(path.string(), file.models.size(), index);
   return std::move(file.models[index]);
+}
+
+SceneStatistics compute_nvm_statistics(std::istream& in, const std::string& path, std::size_t index) {
+  NvmFile file;  // header and PLY list only: no model is kept
+  StatisticsCounter counter(index);
+  NvmParser parser(in, path, file, counter);
+  parser.parse();
+  if (!counter.found()) fail_no_model(path, parser.models(), index);
+  return counter.statistics();
+}
+
+SceneStatistics compute_nvm_statistics(const std::filesystem::path& path, std::size_t index) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path.string(), "cannot open the file");
+  return compute_nvm_statistics(in, path.string(), index);
 }
 
 }  // namespace geomloss::sfm

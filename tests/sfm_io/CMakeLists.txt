@@ -59,3 +59,5 @@ geomloss_add_test(sfm_fuzz_regressions_test SOURCES fuzz_regressions_test.cpp LI
 
 # The streaming statistics of `geomloss inspect` against the Scene path.
 geomloss_add_test(sfm_scene_statistics_test SOURCES scene_statistics_test.cpp LIBS geomloss_sfm)
+geomloss_add_test(sfm_nvm_statistics_test SOURCES nvm_statistics_test.cpp LIBS geomloss_sfm)
+geomloss_add_test(sfm_text_numbers_test SOURCES text_numbers_test.cpp LIBS geomloss_sfm)

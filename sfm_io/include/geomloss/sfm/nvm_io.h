@@ -58,6 +58,7 @@
 #include <vector>
 
 #include "geomloss/sfm/scene.h"
+#include "geomloss/sfm/scene_statistics.h"
 
 namespace geomloss::sfm {
 
@@ -115,5 +116,12 @@ NvmFile read_nvm(const std::filesystem::path& path, const NvmReadOptions& option
 // FormatError naming the file when it has no model of that index.
 NvmModel read_nvm_model(const std::filesystem::path& path, const NvmReadOptions& options = {},
                         std::size_t index = 0);
+
+// compute_statistics(read_nvm_model(path, {}, index).scene) without building the Scene: the
+// same parse and checks over the whole file (every model; the same FormatErrors), but only
+// counters per image are kept (`geomloss inspect` on an .nvm file). The statistics do not
+// depend on NvmReadOptions (principal points and sizes only move the 2-D observations).
+SceneStatistics compute_nvm_statistics(std::istream& in, const std::string& path, std::size_t index = 0);
+SceneStatistics compute_nvm_statistics(const std::filesystem::path& path, std::size_t index = 0);
 
 }  // namespace geomloss::sfm
