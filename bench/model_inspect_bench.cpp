@@ -13,7 +13,8 @@
 //   BM_ReadColmapBinary      sfm::read_colmap_model in this process; bytes = the three .bin files
 //   BM_ReadNvm               sfm::read_nvm in this process; bytes = the NVM file
 // then a summary: times, peak memory, colmap/geomloss ratios (target: >= 3x faster, less peak
-// memory) and NVM MB/s (target: >= 300 MB/s).
+// memory) and NVM MB/s (target: >= 300 MB/s, for the parse: `geomloss inspect FILE.nvm`, which
+// streams; read_nvm also stores every observation in a Scene and is shown beside it).
 //
 // Peak memory is the child's ru_maxrss from wait4(). Linux carries the forking process's
 // high-water RSS into a child's ru_maxrss, so this process stays small until every child has
@@ -510,15 +511,17 @@ void print_summary(const Files& f) {
   if (ours) std::printf("geomloss inspect (binary):   %7.3f s  peak %7.1f MB\n", ours->seconds, ours->peak_mb);
   if (colmap) std::printf("colmap model_analyzer:       %7.3f s  peak %7.1f MB\n", colmap->seconds, colmap->peak_mb);
   if (nvm) {
-    std::printf("geomloss inspect (NVM):      %7.3f s  peak %7.1f MB  %.0f MB/s end to end\n",
-                nvm->seconds, nvm->peak_mb, f.nvm_bytes / mb / nvm->seconds);
+    const double rate = f.nvm_bytes / mb / nvm->seconds;
+    std::printf("geomloss inspect (NVM):      %7.3f s  peak %7.1f MB  %.0f MB/s end to end, process start "
+                "included (target >= 300 MB/s: %s)\n",
+                nvm->seconds, nvm->peak_mb, rate, rate >= 300 ? "met" : "NOT met");
   }
   if (read_bin) {
     std::printf("read_colmap_model (in-process): %7.3f s  %.0f MB/s\n", read_bin->seconds,
                 f.bin_bytes / mb / read_bin->seconds);
   }
   if (read_nvm) {
-    std::printf("read_nvm (in-process):          %7.3f s  %.0f MB/s (target >= 300 MB/s)\n",
+    std::printf("read_nvm (in-process):          %7.3f s  %.0f MB/s (the same parse, building the whole Scene)\n",
                 read_nvm->seconds, f.nvm_bytes / mb / read_nvm->seconds);
   }
   if (ours && colmap) {

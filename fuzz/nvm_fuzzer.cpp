@@ -2,7 +2,8 @@
 // NvmMeasurementOrigin::kTopLeft with image sizes for "a.jpg" and "b.jpg", so both principal
 // point paths run), and once more by the streaming statistics of `geomloss inspect`
 // (compute_nvm_statistics), which must accept exactly the files read_nvm accepts (with the
-// same error) and agree with compute_statistics on the first model (else the target traps).
+// same error) and agree with compute_statistics on the first model, with and without the
+// point-line fast path (else the target traps).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -33,6 +34,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // for read_nvm, but it is for the statistics of model 0).
     if (expected) __builtin_trap();
     if (!expected_error.empty() && expected_error != std::to_string(e.position()) + e.what()) __builtin_trap();
+  }
+  // Point lines field by field only: the fast path must read every file alike (equal
+  // statistics, or the same error).
+  {
+    std::optional<sfm::SceneStatistics> fast, slow;
+    std::string fast_error, slow_error;
+    for (const bool fast_path : {true, false}) {
+      sfm::set_nvm_point_fast_path(fast_path);
+      try {
+        auto in = fuzz::as_stream(bytes);
+        (fast_path ? fast : slow) = sfm::compute_nvm_statistics(in, "fuzz.nvm");
+      } catch (const sfm::FormatError& e) {
+        (fast_path ? fast_error : slow_error) = std::to_string(e.position()) + e.what();
+      }
+    }
+    sfm::set_nvm_point_fast_path(true);
+    if (fast.has_value() != slow.has_value() || fast_error != slow_error) __builtin_trap();
+    if (fast && !fuzz::same_statistics(*fast, *slow)) __builtin_trap();
   }
   try {
     sfm::NvmReadOptions options;

@@ -13,6 +13,8 @@
 namespace geomloss::sfm {
 namespace {
 
+bool g_point_fast_path = true;  // set_nvm_point_fast_path
+
 // One camera line, checked (finite numbers, f > 0, a usable q).
 struct CameraLine {
   std::string_view name;
@@ -208,6 +210,7 @@ class NvmParser {
   }
 
   void read_point(point3D_t id, std::uint64_t num_cameras) {
+    if (g_point_fast_path && read_point_fast(id, num_cameras)) return;
     static const char* const kLayout = "x y z r g b n (img feat mx my)*n";
     line_fields_.reload();
     const TextFields& f = line_fields_;
@@ -245,6 +248,62 @@ class NvmParser {
       ++seen;
     }
     sink_.point(id, xyz, rgb, measurements_, lines_.line_number());
+  }
+
+  // One pass over a point line of plain numbers, without splitting it into fields first (the
+  // split and the per-field calls were half of the parse). At the first thing it does not
+  // take as it is (an exponent, a '+', too many digits, a value out of range, a field too
+  // many or too few) it returns false before anything is handed on, and read_point parses the
+  // line field by field, which accepts or rejects it with its own errors.
+  bool read_point_fast(point3D_t id, std::uint64_t num_cameras) {
+    const std::string& line = lines_.line();
+    const char* p = line.data();
+    const char* const end = p + line.size();
+    auto skip_blanks = [&] {
+      while (p != end && (*p == ' ' || *p == '\t')) ++p;
+    };
+    auto decimal = [&](double* out) {
+      skip_blanks();
+      p = scan_plain_decimal(p, end, out);
+      return p != nullptr;
+    };
+    auto uint = [&](std::uint64_t* out) {
+      skip_blanks();
+      p = scan_small_uint(p, end, out);
+      return p != nullptr;
+    };
+    Eigen::Vector3d xyz;
+    for (int i = 0; i < 3; ++i) {
+      if (!decimal(&xyz[i])) return false;
+    }
+    std::array<std::uint8_t, 3> rgb;
+    for (int i = 0; i < 3; ++i) {
+      std::uint64_t v = 0;
+      if (!uint(&v) || v > 255) return false;
+      rgb[i] = static_cast<std::uint8_t>(v);
+    }
+    std::uint64_t n = 0;
+    if (!uint(&n) || n > line.size() / 8) return false;  // a measurement takes >= 8 characters
+    measurements_.resize(static_cast<std::size_t>(n));
+    for (Measurement& m : measurements_) {
+      std::uint64_t camera = 0;
+      if (!uint(&camera) || camera >= num_cameras || !uint(&m.feature) || !decimal(&m.xy.x()) || !decimal(&m.xy.y())) {
+        return false;
+      }
+      m.camera = static_cast<std::uint32_t>(camera);
+    }
+    skip_blanks();
+    if (p != end) return false;
+    for (std::size_t k = 0; k < measurements_.size(); ++k) {
+      std::uint64_t& seen = observations_[measurements_[k].camera];
+      if (seen >= std::numeric_limits<point2D_t>::max()) {  // undo; the slow path names it
+        for (std::size_t j = 0; j < k; ++j) --observations_[measurements_[j].camera];
+        return false;
+      }
+      ++seen;
+    }
+    sink_.point(id, xyz, rgb, measurements_, lines_.line_number());
+    return true;
   }
 
   // After the "0" that ends the models: '#' comments, then "K i1 .. iK" (model indices).
@@ -441,6 +500,8 @@ class StatisticsCounter final : public NvmSink {
 };
 
 }  // namespace
+
+void set_nvm_point_fast_path(bool enabled) { g_point_fast_path = enabled; }
 
 std::optional<std::size_t> NvmFile::largest_model() const {
   std::optional<std::size_t> best;

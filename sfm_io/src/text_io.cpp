@@ -134,47 +134,11 @@ bool parse_uint64(std::string_view text, std::uint64_t* out) {
   return ec == std::errc() && ptr == last;
 }
 
-namespace {
-
-// Clinger's fast path: a plain decimal "[-]digits[.digits]" whose digits, read as one integer
-// w, are at most 2^53 and whose fraction has at most 22 digits is w / 10^k in one correctly
-// rounded division of two exact doubles: the very double from_chars gives. Measurements in
-// NVM and text model files are mostly such numbers. False: not that shape (from_chars decides).
-bool parse_plain_decimal(const char* p, const char* end, double* out) {
-  static constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                        1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                        1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-  const bool negative = p != end && *p == '-';
-  if (negative) ++p;
-  std::uint64_t w = 0;
-  int digits = 0;
-  for (; p != end && *p >= '0' && *p <= '9'; ++p, ++digits) {
-    if (digits == 19) return false;  // w could overflow
-    w = w * 10 + static_cast<std::uint64_t>(*p - '0');
-  }
-  if (digits == 0) return false;
-  int fraction = 0;
-  if (p != end && *p == '.') {
-    ++p;
-    for (; p != end && *p >= '0' && *p <= '9'; ++p, ++fraction) {
-      if (digits + fraction == 19) return false;
-      w = w * 10 + static_cast<std::uint64_t>(*p - '0');
-    }
-    if (fraction == 0) return false;  // "5.": rare, from_chars's business
-  }
-  if (p != end || w > (std::uint64_t{1} << 53) || fraction > 22) return false;
-  const double v = static_cast<double>(w) / kPow10[fraction];
-  *out = negative ? -v : v;
-  return true;
-}
-
-}  // namespace
-
 bool parse_finite_double(std::string_view text, double* out) {
   if (text.empty()) return false;
   const char* first = text.data();
   const char* last = first + text.size();
-  if (parse_plain_decimal(first, last, out)) return true;
+  if (scan_plain_decimal(first, last, out) == last) return true;
   double v = 0;
   const auto [ptr, ec] = std::from_chars(first, last, v, std::chars_format::general);
   if (ec != std::errc() || ptr != last || !std::isfinite(v)) return false;

@@ -1,13 +1,17 @@
-// The streaming pass of `geomloss inspect FILE.nvm` (compute_nvm_statistics) against the Scene
-// path it replaces, compute_statistics(read_nvm_model(...).scene): the same files accepted
-// with equal numbers, bit for bit, and the same FormatError (path, line, message) for every
-// other file: random NVM files, every prefix of a file, random byte edits, real files.
+// The shortcuts of the NVM reader against the plain paths they replace, on random NVM files,
+// every prefix of a file, random byte edits and real files:
+// - the streaming pass of `geomloss inspect FILE.nvm` (compute_nvm_statistics) against
+//   compute_statistics(read_nvm_model(...).scene): the same files accepted with equal
+//   numbers, bit for bit, and the same FormatError (path, line, message) for the others;
+// - the one-pass fast path for point lines against field-by-field parsing
+//   (set_nvm_point_fast_path(false)): the same models to the last bit, or the same error.
 #include <gtest/gtest.h>
 
 #include <random>
 #include <sstream>
 #include <string>
 
+#include "geomloss/sfm/colmap_io.h"
 #include "geomloss/sfm/nvm_io.h"
 #include "geomloss/sfm/scene_statistics.h"
 #include "sfm_test_support.h"
@@ -82,11 +86,12 @@ void expect_same(const Outcome& a, const Outcome& b, const std::string& what) {
 
 // A random NVM file: `models` models, random rotations and centres, tracks of 1-4 cameras
 // (repeats allowed, as NVM allows), some cameras seeing nothing.
-std::string random_nvm(unsigned seed, int models = 1) {
+// `precision`: significant digits of the numbers (VisualSFM writes about 6 for measurements).
+std::string random_nvm(unsigned seed, int models = 1, int precision = 17) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1, 1);
   std::ostringstream out;
-  out.precision(17);
+  out.precision(precision);
   out << "NVM_V3\n\n";
   for (int m = 0; m < models; ++m) {
     const int cameras = 3 + static_cast<int>(rng() % 12);
@@ -185,6 +190,53 @@ TEST(sfm_nvm_statistics, RandomEditsGiveTheSameOutcome) {
     if (::testing::Test::HasFailure()) break;
   }
   EXPECT_GT(rejected, 300u);  // the edits do reach the error paths
+}
+
+// read_nvm with and without the point-line fast path: the whole file, or its error.
+std::string read_all(const std::string& text, bool fast_path) {
+  set_nvm_point_fast_path(fast_path);
+  std::string out;
+  try {
+    std::istringstream in(text, std::ios::binary);
+    const NvmFile file = read_nvm(in, "mem/model.nvm");
+    for (const NvmModel& m : file.models) {
+      const auto bytes = testing::write_model_bytes(m.scene, ColmapFormat::kBinary);
+      out += bytes.cameras + bytes.images + bytes.points3D;
+      for (const auto& [id, features] : m.feature_indices) {
+        for (const std::uint64_t f : features) out += std::to_string(f) + ",";
+      }
+      out += "|";
+    }
+  } catch (const FormatError& e) {
+    out = "error " + describe(e);
+  }
+  set_nvm_point_fast_path(true);
+  return out;
+}
+
+TEST(sfm_nvm_statistics, PointFastPathReadsAsFieldByField) {
+  std::mt19937 rng(12);
+  const char alphabet[] = "0123456789 .-+e\n\tx";
+  std::size_t rejected = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    // Mostly short numbers, which the fast path takes; 17 digits often exceed 2^53.
+    std::string text = random_nvm(100 + trial % 11, 1 + trial % 2, trial % 3 == 0 ? 17 : 1 + trial % 9);
+    if (trial % 10 != 0) {  // every tenth file unedited
+      for (int e = 0, edits = 1 + static_cast<int>(rng() % 3); e < edits; ++e) {
+        const std::size_t at = rng() % text.size();
+        if (rng() % 2) {
+          text[at] = alphabet[rng() % (sizeof alphabet - 1)];
+        } else {
+          text.insert(at, 1, alphabet[rng() % (sizeof alphabet - 1)]);
+        }
+      }
+    }
+    const std::string slow = read_all(text, false);
+    rejected += slow.rfind("error ", 0) == 0 ? 1 : 0;
+    ASSERT_EQ(read_all(text, true), slow) << "trial " << trial << ":\n" << text;
+  }
+  EXPECT_GT(rejected, 300u);
+  EXPECT_LT(rejected, 2900u);
 }
 
 TEST(sfm_nvm_statistics, RealFiles) {

@@ -117,6 +117,10 @@ NvmFile read_nvm(const std::filesystem::path& path, const NvmReadOptions& option
 NvmModel read_nvm_model(const std::filesystem::path& path, const NvmReadOptions& options = {},
                         std::size_t index = 0);
 
+// For tests and the fuzzer: with false, point lines are read field by field only, without the
+// one-pass fast path for lines of plain numbers, to check that both read every file alike.
+void set_nvm_point_fast_path(bool enabled);
+
 // compute_statistics(read_nvm_model(path, {}, index).scene) without building the Scene: the
 // same parse and checks over the whole file (every model; the same FormatErrors), but only
 // counters per image are kept (`geomloss inspect` on an .nvm file). The statistics do not

@@ -88,6 +88,52 @@ std::optional<std::uint64_t> stream_bytes_left(std::istream& in);
 bool parse_uint64(std::string_view text, std::uint64_t* out);
 bool parse_finite_double(std::string_view text, double* out);
 
+// The fast paths of one-pass line parsers: each reads one number at p and returns the position
+// just after it, or nullptr when the text there is not so simple a number or does not end at
+// a blank or at `end` (the caller then parses the line field by field, with its errors).
+//   scan_plain_decimal: "[-]digits[.digits]", at most 19 digits, at most 2^53 read as one
+//     integer w, at most 22 after the point: w / 10^k in one correctly rounded division of
+//     exact doubles (Clinger's fast path), the very double std::from_chars gives.
+//   scan_small_uint: 1 to 19 digits (no sign), the value from_chars gives.
+inline const char* scan_plain_decimal(const char* p, const char* end, double* out) {
+  static constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                        1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const bool negative = p != end && *p == '-';
+  if (negative) ++p;
+  std::uint64_t w = 0;
+  int digits = 0;
+  for (; p != end && *p >= '0' && *p <= '9'; ++p, ++digits) {
+    if (digits == 19) return nullptr;  // w could overflow
+    w = w * 10 + static_cast<std::uint64_t>(*p - '0');
+  }
+  if (digits == 0) return nullptr;
+  int fraction = 0;
+  if (p != end && *p == '.') {
+    ++p;
+    for (; p != end && *p >= '0' && *p <= '9'; ++p, ++fraction) {
+      if (digits + fraction == 19) return nullptr;
+      w = w * 10 + static_cast<std::uint64_t>(*p - '0');
+    }
+    if (fraction == 0) return nullptr;  // "5.": rare, from_chars's business
+  }
+  if ((p != end && *p != ' ' && *p != '\t') || w > (std::uint64_t{1} << 53) || fraction > 22) return nullptr;
+  const double v = static_cast<double>(w) / kPow10[fraction];
+  *out = negative ? -v : v;
+  return p;
+}
+
+inline const char* scan_small_uint(const char* p, const char* end, std::uint64_t* out) {
+  std::uint64_t v = 0;
+  int digits = 0;
+  for (; p != end && *p >= '0' && *p <= '9'; ++p, ++digits) {
+    if (digits == 19) return nullptr;
+    v = v * 10 + static_cast<std::uint64_t>(*p - '0');
+  }
+  if (digits == 0 || (p != end && *p != ' ' && *p != '\t')) return nullptr;
+  *out = v;
+  return p;
+}
+
 // "%.17g": the shortest-round-trip-safe format COLMAP's writers produce (an ostream with
 // precision 17 and default float field): 0.1 -> "0.10000000000000001", 1e20 -> "1e+20",
 // 510.0 -> "510", -0.0 -> "-0".
