@@ -34,7 +34,8 @@ struct DemoOptions {
   int threads = 0;
 };
 
-// One scene's sizes and schedule. The full demo fits 15 minutes on two cores, --quick 3.
+// One scene's sizes and schedule. Limits on two cores: the full demo 15 minutes (it takes about
+// 4), --quick 3 (it takes about 1; the end-to-end test runs it).
 struct SceneConfig {
   std::string preset, scene;
   int train = 0, test = 0, width = 0, height = 0;
@@ -267,7 +268,7 @@ void add_demo_command(CLI::App& app) {
   auto o = std::make_shared<DemoOptions>();
   CLI::App* cmd = app.add_subcommand("demo", torch_command_description("demo"));
   cmd->add_option("--out", o->out, "Demo directory (datasets, runs, evaluations, report)")->capture_default_str();
-  cmd->add_flag("--quick", o->quick, "Small scenes and short training: about 3 minutes on two cores");
+  cmd->add_flag("--quick", o->quick, "Small scenes and short training: about a minute on two cores");
   cmd->add_flag("--force", o->force, "Redo every step, even those cached from an earlier demo");
   cmd->add_option("--threads", o->threads, "Threads for each step (0: all cores)")->capture_default_str();
   cmd->callback([o] { run_demo(*o); });
