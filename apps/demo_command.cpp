@@ -176,6 +176,9 @@ void run_demo(const DemoOptions& o) {
   std::vector<SceneEvals> scenes;
   std::vector<fs::path> eval_dirs;
   ev::TablesReportOptions report_options;
+  // The synthetic scenes are not the paper's: list the paper's scenes under them, so its
+  // published numbers stand beside ours instead of "--" in every paper column.
+  report_options.tables.paper_only_scenes = true;
   for (const SceneConfig& c : scene_configs(o.quick)) {
     SceneEvals se;
     se.config = c;

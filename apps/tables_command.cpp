@@ -26,6 +26,7 @@ struct TablesOptions {
   int width = 800;
   int height = 600;
   std::size_t max_map_points = 20000;
+  bool paper_scenes = false;
   bool quiet = false;
 };
 
@@ -64,6 +65,7 @@ void run_tables(const TablesOptions& o) {
   options.plots.width = o.width;
   options.plots.height = o.height;
   options.max_map_points = o.max_map_points;
+  options.tables.paper_only_scenes = o.paper_scenes;
   std::vector<std::filesystem::path> dirs(o.eval_dirs.begin(), o.eval_dirs.end());
   const ev::TablesReportResult result = ev::write_tables_report(dirs, o.out, options);
   if (!o.quiet) {
@@ -106,6 +108,9 @@ void add_tables_command(CLI::App& app) {
   cmd->add_option("--max-map-points", o->max_map_points,
                   "Scene points drawn behind each camera map at most (every k-th; 0: none)")
       ->capture_default_str();
+  cmd->add_flag("--paper-scenes", o->paper_scenes,
+                 "Also list the paper's scenes that no evaluation covers in the scenes table, with "
+                 "only the paper's numbers");
   cmd->add_flag("--quiet", o->quiet, "Print nothing on success");
   cmd->callback([o] { run_tables(*o); });
 }

@@ -275,7 +275,30 @@ std::vector<Table> loss_function_tables(const std::vector<TableRun>& runs,
   return tables;
 }
 
-Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper) {
+namespace {
+
+// The paper's number for a method in a scene: the first entries of Table 3 for the scene and
+// method, else of Table 4 (its comparison with the structure-based baseline). Missing when the
+// paper has neither.
+TableCell paper_scene_cell(const PaperResults& paper, const std::string& scene, const std::string& method) {
+  const PaperEntry* x = nullptr;
+  const PaperEntry* q = nullptr;
+  for (const char* t : {"Table 3", "Table 4"}) {
+    if (x != nullptr) break;
+    for (const PaperEntry& e : paper.entries) {
+      if (e.table != t || scene_key(e.scene) != scene_key(scene) || e.method != method) continue;
+      if (e.quantity == "median_position_m" && x == nullptr) x = &e;
+      if (e.quantity == "median_rotation_deg" && q == nullptr) q = &e;
+    }
+  }
+  if ((x != nullptr && x->not_converged) || (q != nullptr && q->not_converged)) return not_converged_cell(1, 2);
+  if (x != nullptr && q != nullptr) return pose_cell(*x->value, *q->value);
+  return missing_cell(2);
+}
+
+}  // namespace
+
+Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper, const TableOptions& options) {
   check_unique(runs);
   std::vector<const MethodColumn*> present;
   for (const MethodColumn& m : method_columns()) {
@@ -316,27 +339,39 @@ Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper)
                                             best->dir.string()));
         }
       }
-      // The paper's number for this method: the first entries of Table 3 for the scene and
-      // method, else of Table 4 (its comparison with the structure-based baseline).
-      const PaperEntry* x = nullptr;
-      const PaperEntry* q = nullptr;
-      for (const char* t : {"Table 3", "Table 4"}) {
-        if (x != nullptr) break;
-        for (const PaperEntry& e : paper.entries) {
-          if (e.table != t || scene_key(e.scene) != scene_key(scene) || e.method != m->method) continue;
-          if (e.quantity == "median_position_m" && x == nullptr) x = &e;
-          if (e.quantity == "median_rotation_deg" && q == nullptr) q = &e;
-        }
-      }
-      if ((x != nullptr && x->not_converged) || (q != nullptr && q->not_converged)) {
-        row.push_back(not_converged_cell(1, 2));
-      } else if (x != nullptr && q != nullptr) {
-        row.push_back(pose_cell(*x->value, *q->value));
-      } else {
-        row.push_back(missing_cell(2));
-      }
+      row.push_back(paper_scene_cell(paper, scene, m->method));
     }
     table.rows.push_back(std::move(row));
+  }
+  if (options.paper_only_scenes) {
+    std::vector<std::string> seen;
+    for (const std::string& scene : scenes_in_order(runs)) seen.push_back(scene_key(scene));
+    std::size_t added = 0;
+    for (const PaperEntry& e : paper.entries) {
+      if ((e.table != "Table 3" && e.table != "Table 4") ||
+          std::find(seen.begin(), seen.end(), scene_key(e.scene)) != seen.end()) {
+        continue;
+      }
+      seen.push_back(scene_key(e.scene));
+      std::vector<TableCell> row{plain_cell(e.scene)};
+      bool any = false;
+      for (const MethodColumn* m : present) {
+        row.push_back(missing_cell(2));
+        row.push_back(paper_scene_cell(paper, e.scene, m->method));
+        any = any || row.back().text != missing_cell(2).text;
+      }
+      if (any) {
+        table.rows.push_back(std::move(row));
+        ++added;
+      }
+    }
+    if (added > 0) {
+      table.notes.push_back(added == 1 ? std::string("The last row is a scene of the paper with no evaluation here: "
+                                                     "only its \"reported in the paper\" columns are filled.")
+                                       : fmt::format("The last {} rows are scenes of the paper with no evaluation "
+                                                     "here: only their \"reported in the paper\" columns are filled.",
+                                                     added));
+    }
   }
   table.notes.push_back(paper_note(paper, "Tables 3 and 4"));
   return table;

@@ -94,7 +94,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
     const std::string scene = t.title.substr(t.title.find(": ") + 2);
     tables.push_back({std::move(t), "loss_functions_" + table_slugs.make(scene)});
   }
-  tables.push_back({scenes_table(runs, paper), "scenes"});
+  tables.push_back({scenes_table(runs, paper, options.tables), "scenes"});
   for (const ReportTable& t : tables) {
     write_file(report_dir / (t.stem + ".md"), to_markdown(t.table), result);
     write_file(report_dir / (t.stem + ".tex"), to_latex(t.table), result);

@@ -183,6 +183,28 @@ TEST(evaluation_tables, ScenesTableMarkdownAndCsv) {
       << csv;
 }
 
+TEST(evaluation_tables, ScenesTableWithThePapersOtherScenes) {
+  PaperResults paper = test_paper();
+  // Shop Facade: a Table 3 scene without runs, reported for sigma; Old Hospital only for a
+  // method without a column here (no row); King's College has runs (no second row).
+  paper.entries.push_back(entry("Table 3", "Shop Facade", "sigma", std::nullopt, "median_position_m", 1.5));
+  paper.entries.push_back(entry("Table 3", "Shop Facade", "sigma", std::nullopt, "median_rotation_deg", 2.5));
+  paper.entries.push_back(entry("Table 3", "Old Hospital", "posenet-2015", std::nullopt, "median_position_m", 2));
+  paper.entries.push_back(entry("Table 3", "Old Hospital", "posenet-2015", std::nullopt, "median_rotation_deg", 3));
+  TableOptions options;
+  options.paper_only_scenes = true;
+  const std::string md = to_markdown(scenes_table(test_runs(), paper, options));
+  EXPECT_NE(md.find("| Dubrovnik | -- | -- | -- | -- | -- | -- | 0.50 m, inf° | 9.21 m, 9.22° |\n"
+                    "| Shop Facade | -- | -- | -- | 1.50 m, 2.50° | -- | -- | -- | -- |\n\n"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("Old Hospital"), std::string::npos) << md;
+  EXPECT_EQ(md.find("| King's College |"), std::string::npos) << md;
+  EXPECT_NE(md.find("_The last row is a scene of the paper with no evaluation here: only its"), std::string::npos) << md;
+  // Off by default: the same runs give no paper-only row.
+  EXPECT_EQ(to_markdown(scenes_table(test_runs(), paper)).find("Shop Facade"), std::string::npos);
+}
+
 TEST(evaluation_tables, ScenesTableShowsDoesNotConvergeWhenNoRunConverged) {
   const Table t = scenes_table({run("Street", "reprojection", "r", 1, 1, 0, false)}, test_paper());
   EXPECT_NE(to_markdown(t).find("| Street | does not converge | -- |"), std::string::npos)

@@ -47,6 +47,10 @@ struct TableOptions {
   // uses the paper file's scene_thresholds, else default_threshold.
   std::map<std::string, Threshold> scene_thresholds;
   Threshold default_threshold{2, 5};
+  // Scenes table: after the measured scenes, also a row for each scene the paper reports (in
+  // Table 3 or 4, for a column of the table) that no run covers, holding only the paper's
+  // numbers, so they stand beside ours when the runs are on other scenes (the demo's).
+  bool paper_only_scenes = false;
 };
 
 Threshold scene_threshold(const std::string& scene, const PaperResults& paper,
@@ -59,8 +63,10 @@ std::vector<Table> loss_function_tables(const std::vector<TableRun>& runs,
                                         const PaperResults& paper,
                                         const TableOptions& options = {});
 
-// The "scenes" table (scenes in order of first appearance).
-Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper);
+// The "scenes" table (scenes in order of first appearance; then the paper's scenes, in the
+// paper file's order, with options.paper_only_scenes).
+Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper,
+                   const TableOptions& options = {});
 
 // "1.52" style numbers used by the tables: two decimals, "inf" for +inf.
 std::string format_fixed2(double value);
