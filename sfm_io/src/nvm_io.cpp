@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <fstream>
 #include <istream>
 #include <limits>
@@ -13,7 +14,7 @@
 namespace geomloss::sfm {
 namespace {
 
-bool g_point_fast_path = true;  // set_nvm_point_fast_path
+std::atomic<bool> g_point_fast_path{true};  // set_nvm_point_fast_path
 
 // One camera line, checked (finite numbers, f > 0, a usable q).
 struct CameraLine {
@@ -210,7 +211,7 @@ class NvmParser {
   }
 
   void read_point(point3D_t id, std::uint64_t num_cameras) {
-    if (g_point_fast_path && read_point_fast(id, num_cameras)) return;
+    if (g_point_fast_path.load(std::memory_order_relaxed) && read_point_fast(id, num_cameras)) return;
     static const char* const kLayout = "x y z r g b n (img feat mx my)*n";
     line_fields_.reload();
     const TextFields& f = line_fields_;

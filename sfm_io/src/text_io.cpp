@@ -138,8 +138,12 @@ bool parse_finite_double(std::string_view text, double* out) {
   if (text.empty()) return false;
   const char* first = text.data();
   const char* last = first + text.size();
-  if (scan_plain_decimal(first, last, out) == last) return true;
   double v = 0;
+  // *out changes only on success, on both paths.
+  if (scan_plain_decimal(first, last, &v) == last) {
+    *out = v;
+    return true;
+  }
   const auto [ptr, ec] = std::from_chars(first, last, v, std::chars_format::general);
   if (ec != std::errc() || ptr != last || !std::isfinite(v)) return false;
   *out = v;

@@ -194,6 +194,9 @@ TEST(sfm_nvm_statistics, RandomEditsGiveTheSameOutcome) {
 
 // read_nvm with and without the point-line fast path: the whole file, or its error.
 std::string read_all(const std::string& text, bool fast_path) {
+  struct Restore {  // the fast path back on, whatever leaves this function
+    ~Restore() { set_nvm_point_fast_path(true); }
+  } restore;
   set_nvm_point_fast_path(fast_path);
   std::string out;
   try {
@@ -210,7 +213,6 @@ std::string read_all(const std::string& text, bool fast_path) {
   } catch (const FormatError& e) {
     out = "error " + describe(e);
   }
-  set_nvm_point_fast_path(true);
   return out;
 }
 

@@ -91,13 +91,14 @@ bool parse_finite_double(std::string_view text, double* out);
 // The fast paths of one-pass line parsers: each reads one number at p and returns the position
 // just after it, or nullptr when the text there is not so simple a number or does not end at
 // a blank or at `end` (the caller then parses the line field by field, with its errors).
-//   scan_plain_decimal: "[-]digits[.digits]", at most 19 digits, at most 2^53 read as one
-//     integer w, at most 22 after the point: w / 10^k in one correctly rounded division of
-//     exact doubles (Clinger's fast path), the very double std::from_chars gives.
+//   scan_plain_decimal: "[-]digits[.digits]", at most 19 digits in all (so at most 18 after
+//     the point) and at most 2^53 read as one integer w: w / 10^k in one correctly rounded
+//     division of exact doubles (Clinger's fast path; 10^k is exact up to k = 22), the very
+//     double std::from_chars gives.
 //   scan_small_uint: 1 to 19 digits (no sign), the value from_chars gives.
 inline const char* scan_plain_decimal(const char* p, const char* end, double* out) {
-  static constexpr double kPow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
-                                        1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  static constexpr double kPow10[19] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8, 1e9,
+                                        1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18};
   const bool negative = p != end && *p == '-';
   if (negative) ++p;
   std::uint64_t w = 0;
@@ -116,7 +117,7 @@ inline const char* scan_plain_decimal(const char* p, const char* end, double* ou
     }
     if (fraction == 0) return nullptr;  // "5.": rare, from_chars's business
   }
-  if ((p != end && *p != ' ' && *p != '\t') || w > (std::uint64_t{1} << 53) || fraction > 22) return nullptr;
+  if ((p != end && *p != ' ' && *p != '\t') || w > (std::uint64_t{1} << 53)) return nullptr;
   const double v = static_cast<double>(w) / kPow10[fraction];
   *out = negative ? -v : v;
   return p;

@@ -10,7 +10,9 @@
 namespace geomloss::trainers {
 
 // Serves large blocks from the heap and never trims it, so freed activations are reused
-// by the next step. Process-wide and idempotent; the peak resident memory then stays
+// by the next step. The training step allocates on the main thread (glibc's main arena, no
+// size limit); a loader thread's block above glibc's 64 MB per-thread heap is still mmap'd
+// (a 64 x 3 x 224 x 224 float batch is 38 MB and is not). Process-wide and idempotent; the peak resident memory then stays
 // allocated until the process ends (a trainer's usage is flat across steps anyway).
 // No-op where the C library has no mallopt.
 void retain_freed_memory();
