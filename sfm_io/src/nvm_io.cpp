@@ -472,19 +472,8 @@ class StatisticsCounter final : public NvmSink {
     found_ = true;
     s_.cameras = s_.images = s_.registered_images = visible_.size();
     for (const std::size_t n : visible_) s_.observations += n;
-    if (s_.points > 0) s_.mean_track_length = static_cast<double>(track_sum_) / s_.points;
-    if (s_.registered_images > 0) {
-      s_.mean_observations_per_image = static_cast<double>(s_.observations) / s_.registered_images;
-    }
-    // NVM points have no error (-1): the mean stays 0, as compute_statistics gives.
-    std::sort(visible_.begin(), visible_.end());
-    if (!visible_.empty()) {
-      const std::size_t n = visible_.size();
-      s_.min_visible_per_image = visible_.front();
-      s_.max_visible_per_image = visible_.back();
-      s_.median_visible_per_image = n % 2 == 1 ? static_cast<double>(visible_[n / 2])
-                                               : 0.5 * (static_cast<double>(visible_[n / 2 - 1]) + visible_[n / 2]);
-    }
+    // NVM points have no error (-1): no error sum, the mean stays 0.
+    finish_statistics(s_, track_sum_, 0, 0, std::move(visible_));
     active_ = false;
   }
 

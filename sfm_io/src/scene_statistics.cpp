@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <fstream>
 #include <istream>
+#include <utility>
 #include <vector>
 
 #include "colmap_binary_records.h"
@@ -48,12 +49,17 @@ SceneStatistics compute_statistics(const Scene& scene) {
       ++errors;
     }
   }
+  finish_statistics(s, track_sum, error_sum, errors, std::move(visible));
+  return s;
+}
+
+void finish_statistics(SceneStatistics& s, std::size_t track_sum, double error_sum, std::size_t errors,
+                       std::vector<std::size_t> visible) {
   if (s.points > 0) s.mean_track_length = static_cast<double>(track_sum) / s.points;
   if (s.registered_images > 0) {
     s.mean_observations_per_image = static_cast<double>(s.observations) / s.registered_images;
   }
   if (errors > 0) s.mean_reprojection_error = error_sum / errors;
-
   if (!visible.empty()) {
     std::sort(visible.begin(), visible.end());
     s.min_visible_per_image = visible.front();
@@ -63,7 +69,6 @@ SceneStatistics compute_statistics(const Scene& scene) {
         n % 2 == 1 ? static_cast<double>(visible[n / 2])
                    : 0.5 * (static_cast<double>(visible[n / 2 - 1]) + visible[n / 2]);
   }
-  return s;
 }
 
 }  // namespace geomloss::sfm
@@ -284,22 +289,7 @@ SceneStatistics stream_statistics(std::istream& cameras_in, std::istream& images
     }
   }
   s.point_extent = points.extent;  // min / max: the order does not matter
-  if (s.points > 0) s.mean_track_length = static_cast<double>(points.track_sum) / s.points;
-  if (s.registered_images > 0) {
-    s.mean_observations_per_image = static_cast<double>(s.observations) / s.registered_images;
-  }
-  if (errors > 0) s.mean_reprojection_error = error_sum / errors;
-
-  std::vector<std::size_t> visible = images.visible;
-  if (!visible.empty()) {
-    std::sort(visible.begin(), visible.end());
-    s.min_visible_per_image = visible.front();
-    s.max_visible_per_image = visible.back();
-    const std::size_t n = visible.size();
-    s.median_visible_per_image =
-        n % 2 == 1 ? static_cast<double>(visible[n / 2])
-                   : 0.5 * (static_cast<double>(visible[n / 2 - 1]) + visible[n / 2]);
-  }
+  finish_statistics(s, points.track_sum, error_sum, errors, images.visible);
   return s;
 }
 

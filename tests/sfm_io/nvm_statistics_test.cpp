@@ -19,13 +19,8 @@
 namespace geomloss::sfm {
 namespace {
 
-struct Outcome {
-  bool ok = false;
-  SceneStatistics stats;
-  std::string error;
-};
-
-std::string describe(const FormatError& e) { return e.path() + "@" + std::to_string(e.position()) + ": " + e.what(); }
+using Outcome = testing::StatisticsOutcome;
+using testing::describe;
 
 Outcome via_scene(const std::string& text, std::size_t index = 0) {
   Outcome o;
@@ -57,31 +52,7 @@ Outcome via_stream(const std::string& text, std::size_t index = 0) {
 }
 
 void expect_same(const Outcome& a, const Outcome& b, const std::string& what) {
-  ASSERT_EQ(a.ok, b.ok) << what << "\nscene: " << a.error << "\nstream: " << b.error;
-  if (!a.ok) {
-    EXPECT_EQ(a.error, b.error) << what;
-    return;
-  }
-  const SceneStatistics& x = a.stats;
-  const SceneStatistics& y = b.stats;
-  EXPECT_EQ(x.cameras, y.cameras) << what;
-  EXPECT_EQ(x.images, y.images) << what;
-  EXPECT_EQ(x.registered_images, y.registered_images) << what;
-  EXPECT_EQ(x.points, y.points) << what;
-  EXPECT_EQ(x.observations, y.observations) << what;
-  EXPECT_EQ(x.mean_track_length, y.mean_track_length) << what;
-  EXPECT_EQ(x.mean_observations_per_image, y.mean_observations_per_image) << what;
-  EXPECT_EQ(x.mean_reprojection_error, y.mean_reprojection_error) << what;
-  for (const auto& [e, f] : {std::pair{&x.point_extent, &y.point_extent}, std::pair{&x.centre_extent, &y.centre_extent}}) {
-    EXPECT_EQ(e->empty, f->empty) << what;
-    for (int k = 0; k < 3; ++k) {
-      EXPECT_EQ(e->min[k], f->min[k]) << what;
-      EXPECT_EQ(e->max[k], f->max[k]) << what;
-    }
-  }
-  EXPECT_EQ(x.min_visible_per_image, y.min_visible_per_image) << what;
-  EXPECT_EQ(x.median_visible_per_image, y.median_visible_per_image) << what;
-  EXPECT_EQ(x.max_visible_per_image, y.max_visible_per_image) << what;
+  testing::expect_same_outcome(a, b, what);
 }
 
 // A random NVM file: `models` models, random rotations and centres, tracks of 1-4 cameras

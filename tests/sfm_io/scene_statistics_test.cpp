@@ -16,16 +16,8 @@
 namespace geomloss::sfm {
 namespace {
 
-// What one path produced: the statistics, or the error it threw.
-struct Outcome {
-  bool ok = false;
-  SceneStatistics stats;
-  std::string error;  // path, position and message
-};
-
-std::string describe(const FormatError& e) {
-  return e.path() + "@" + std::to_string(e.position()) + ": " + e.what();
-}
+using Outcome = testing::StatisticsOutcome;
+using testing::describe;
 
 Outcome via_scene(const testing::ModelBytes& b) {
   std::istringstream c(b.cameras), i(b.images), p(b.points3D);
@@ -59,36 +51,7 @@ Outcome via_stream(const testing::ModelBytes& b) {
   return o;
 }
 
-void expect_same_extent(const Extent& a, const Extent& b) {
-  EXPECT_EQ(a.empty, b.empty);
-  for (int k = 0; k < 3; ++k) {
-    EXPECT_EQ(a.min[k], b.min[k]);
-    EXPECT_EQ(a.max[k], b.max[k]);
-  }
-}
-
-void expect_same(const Outcome& scene, const Outcome& stream) {
-  ASSERT_EQ(scene.ok, stream.ok) << "scene: " << scene.error << "\nstream: " << stream.error;
-  if (!scene.ok) {
-    EXPECT_EQ(scene.error, stream.error);
-    return;
-  }
-  const SceneStatistics& a = scene.stats;
-  const SceneStatistics& b = stream.stats;
-  EXPECT_EQ(a.cameras, b.cameras);
-  EXPECT_EQ(a.images, b.images);
-  EXPECT_EQ(a.registered_images, b.registered_images);
-  EXPECT_EQ(a.points, b.points);
-  EXPECT_EQ(a.observations, b.observations);
-  EXPECT_EQ(a.mean_track_length, b.mean_track_length);  // exact: same sums, same order
-  EXPECT_EQ(a.mean_observations_per_image, b.mean_observations_per_image);
-  EXPECT_EQ(a.mean_reprojection_error, b.mean_reprojection_error);
-  expect_same_extent(a.point_extent, b.point_extent);
-  expect_same_extent(a.centre_extent, b.centre_extent);
-  EXPECT_EQ(a.min_visible_per_image, b.min_visible_per_image);
-  EXPECT_EQ(a.median_visible_per_image, b.median_visible_per_image);
-  EXPECT_EQ(a.max_visible_per_image, b.max_visible_per_image);
-}
+void expect_same(const Outcome& scene, const Outcome& stream) { testing::expect_same_outcome(scene, stream); }
 
 // Ids 1..n (the dense id table), random tracks of 2-4 distinct images.
 Scene dense_scene(unsigned seed) {

@@ -11,9 +11,11 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/sfm/scene.h"
+#include "geomloss/sfm/scene_statistics.h"
 
 namespace geomloss::sfm::testing {
 
@@ -220,6 +222,46 @@ class TempDir {
 inline std::filesystem::path realdata() {
   const char* root = std::getenv("GEOMLOSS_REALDATA");
   return root ? std::filesystem::path(root) : std::filesystem::path();
+}
+
+// What one statistics path produced: the numbers, or the error it threw.
+struct StatisticsOutcome {
+  bool ok = false;
+  SceneStatistics stats;
+  std::string error;  // path, position and message
+};
+
+inline std::string describe(const FormatError& e) {
+  return e.path() + "@" + std::to_string(e.position()) + ": " + e.what();
+}
+
+// Both accepted with equal numbers (bit for bit), or both failed with the same error.
+inline void expect_same_outcome(const StatisticsOutcome& a, const StatisticsOutcome& b, const std::string& what = "") {
+  ASSERT_EQ(a.ok, b.ok) << what << "\nfirst: " << a.error << "\nsecond: " << b.error;
+  if (!a.ok) {
+    EXPECT_EQ(a.error, b.error) << what;
+    return;
+  }
+  const SceneStatistics& x = a.stats;
+  const SceneStatistics& y = b.stats;
+  EXPECT_EQ(x.cameras, y.cameras) << what;
+  EXPECT_EQ(x.images, y.images) << what;
+  EXPECT_EQ(x.registered_images, y.registered_images) << what;
+  EXPECT_EQ(x.points, y.points) << what;
+  EXPECT_EQ(x.observations, y.observations) << what;
+  EXPECT_EQ(x.mean_track_length, y.mean_track_length) << what;  // exact: same sums, same order
+  EXPECT_EQ(x.mean_observations_per_image, y.mean_observations_per_image) << what;
+  EXPECT_EQ(x.mean_reprojection_error, y.mean_reprojection_error) << what;
+  for (const auto& [e, f] : {std::pair{&x.point_extent, &y.point_extent}, std::pair{&x.centre_extent, &y.centre_extent}}) {
+    EXPECT_EQ(e->empty, f->empty) << what;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(e->min[k], f->min[k]) << what;
+      EXPECT_EQ(e->max[k], f->max[k]) << what;
+    }
+  }
+  EXPECT_EQ(x.min_visible_per_image, y.min_visible_per_image) << what;
+  EXPECT_EQ(x.median_visible_per_image, y.median_visible_per_image) << what;
+  EXPECT_EQ(x.max_visible_per_image, y.max_visible_per_image) << what;
 }
 
 }  // namespace geomloss::sfm::testing

@@ -7,6 +7,7 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -43,6 +44,13 @@ struct SceneStatistics {
 };
 
 SceneStatistics compute_statistics(const Scene& scene);
+
+// The numbers derived from sums: with `s`'s counts (points, observations, registered images)
+// set, fills the three means and the visible-per-image summary (`visible`: observations with
+// a 3-D point of each registered image, any order). compute_statistics and the streaming
+// passes all finish here, so their numbers agree bit for bit.
+void finish_statistics(SceneStatistics& s, std::size_t track_sum, double error_sum, std::size_t errors,
+                       std::vector<std::size_t> visible);
 
 // compute_statistics(read_colmap(kBinary, ...)) without building the Scene: the three files
 // are read record by record with the binary readers' own record parsers, the checks of
