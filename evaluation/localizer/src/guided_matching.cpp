@@ -55,8 +55,7 @@ std::vector<GuidedMatch> guided_matches(const Map& map, const std::vector<Eigen:
     const double u = K.fx * (R[0] * d.x() + R[1] * d.y() + R[2] * d.z()) / z + K.cx;
     const double v = K.fy * (R[3] * d.x() + R[4] * d.y() + R[5] * d.z()) / z + K.cy;
     if (u < 0 || v < 0 || u > width || v > height) continue;
-    float best = std::numeric_limits<float>::infinity(), second = best;
-    std::size_t best_feature = 0;
+    TwoNearest nearest;
     const int cx = cell_of(u, cols), cy = cell_of(v, rows);
     for (int gy = std::max(0, cy - 1); gy <= std::min(rows - 1, cy + 1); ++gy) {
       for (int gx = std::max(0, cx - 1); gx <= std::min(cols - 1, cx + 1); ++gx) {
@@ -67,19 +66,13 @@ std::vector<GuidedMatch> guided_matches(const Map& map, const std::vector<Eigen:
             dist = std::min(dist, descriptor_squared_distance(map.descriptors.ptr<float>(static_cast<int>(row)),
                                                    descriptors.ptr<float>(static_cast<int>(f))));
           }
-          if (dist < best) {
-            second = best;
-            best = dist;
-            best_feature = f;
-          } else if (dist < second) {
-            second = dist;
-          }
+          nearest.offer(f, dist);
         }
       }
     }
-    if (!(second < std::numeric_limits<float>::infinity()) || best >= ratio2 * second) continue;
-    auto [it, inserted] = best_for_feature.try_emplace(best_feature, best, p);
-    if (!inserted && best < it->second.first) it->second = {best, p};
+    if (!nearest.passes_ratio(ratio2)) continue;
+    auto [it, inserted] = best_for_feature.try_emplace(nearest.nearest, nearest.best, p);
+    if (!inserted && nearest.best < it->second.first) it->second = {nearest.best, p};
   }
   for (const auto& [f, match] : best_for_feature) out.push_back({f, match.second});
   std::sort(out.begin(), out.end(), [](const GuidedMatch& a, const GuidedMatch& b) { return a.feature < b.feature; });

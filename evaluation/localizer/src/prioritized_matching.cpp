@@ -8,12 +8,6 @@
 #include "geomloss/localizer/features.h"
 
 namespace geomloss::localizer {
-namespace {
-
-constexpr float kInf = std::numeric_limits<float>::infinity();
-constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
-
-}  // namespace
 
 IndexedMap index_map(Map map, const VocabularyOptions& options) {
   IndexedMap index;
@@ -103,23 +97,14 @@ std::vector<Correspondence> match_prioritized(const IndexedMap& index,
           }
         }
       }
-      float best = kInf, second = kInf;
-      std::size_t best_feature = kNone;
-      for (const auto& [f, dist] : candidates) {
-        if (dist < best) {
-          second = best;
-          best = dist;
-          best_feature = f;
-        } else if (dist < second) {
-          second = dist;
-        }
-      }
-      if (best_feature == kNone || feature_used[best_feature]) continue;
+      TwoNearest nearest;
+      for (const auto& [f, dist] : candidates) nearest.offer(f, dist);
+      if (nearest.nearest == TwoNearest::kNone || feature_used[nearest.nearest]) continue;
       // A single candidate cannot pass a ratio test: skipped, as in 2D-to-3D.
-      if (!(second < kInf) || best >= active_ratio2 * second) continue;
-      feature_used[best_feature] = true;
+      if (!nearest.passes_ratio(active_ratio2)) continue;
+      feature_used[nearest.nearest] = true;
       point_used[p] = true;
-      out.push_back({best_feature, p, true});
+      out.push_back({nearest.nearest, p, true});
       ++stats.active_found;
     }
   };
@@ -131,22 +116,13 @@ std::vector<Correspondence> match_prioritized(const IndexedMap& index,
     const float* q = query_descriptors.ptr<float>(static_cast<int>(f));
     // Nearest descriptor, and the nearest one of ANOTHER point (a point's several
     // descriptors must not fail its own ratio test).
-    float best = kInf, second = kInf;
-    std::size_t best_point = kNone;
+    TwoNearest nearest;
     for (std::size_t r : index.word_descriptors[static_cast<std::size_t>(query_words[f])]) {
-      const float dist = descriptor_squared_distance(q, map.descriptors.ptr<float>(static_cast<int>(r)));
-      const std::size_t p = map.descriptor_point[r];
-      if (p == best_point) {
-        best = std::min(best, dist);
-      } else if (dist < best) {
-        second = best;
-        best = dist;
-        best_point = p;
-      } else if (dist < second) {
-        second = dist;
-      }
+      nearest.offer(map.descriptor_point[r],
+                    descriptor_squared_distance(q, map.descriptors.ptr<float>(static_cast<int>(r))));
     }
-    if (!(second < kInf) || best >= ratio2 * second) {
+    const std::size_t best_point = nearest.nearest;
+    if (!nearest.passes_ratio(ratio2)) {
       ++stats.ratio_rejected;
       continue;
     }

@@ -6,7 +6,10 @@
 // pixel is (0.5, 0.5). OpenCV puts it at (0, 0), so detect_sift adds 0.5 to every keypoint.
 #pragma once
 
+#include <algorithm>
+#include <cstddef>
 #include <filesystem>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -25,6 +28,32 @@ inline float descriptor_squared_distance(const float* a, const float* b) {
   }
   return s;
 }
+
+// The nearest and second-nearest of a set of candidates by squared descriptor distance, for
+// Lowe's ratio test. A candidate offered again while it is the nearest only lowers the nearest
+// distance (a 3-D point with several descriptors must not fail its own ratio test).
+struct TwoNearest {
+  static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  float best = std::numeric_limits<float>::infinity();
+  float second = std::numeric_limits<float>::infinity();
+  std::size_t nearest = kNone;
+
+  void offer(std::size_t candidate, float squared_distance) {
+    if (candidate == nearest) {
+      best = std::min(best, squared_distance);
+    } else if (squared_distance < best) {
+      second = best;
+      best = squared_distance;
+      nearest = candidate;
+    } else if (squared_distance < second) {
+      second = squared_distance;
+    }
+  }
+  // Two candidates at least, and the nearest below ratio^2 times the second (squared ratio).
+  bool passes_ratio(float ratio_squared) const {
+    return second < std::numeric_limits<float>::infinity() && best < ratio_squared * second;
+  }
+};
 
 struct SiftOptions {
   int max_features = 4000;            // the strongest responses are kept (0: all)
