@@ -26,3 +26,10 @@ if(TARGET geomloss_trainers)
   target_compile_definitions(apps_torch_binary_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
   add_dependencies(apps_torch_binary_cli_test geomloss)
 endif()
+
+# Every --help text against tests/goldens/help (scripts/goldens.py writes them).
+if(TARGET geomloss-torch)
+  add_test(NAME apps_help_goldens
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_help_goldens.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(apps_help_goldens PROPERTIES LABELS cli TIMEOUT 120)
+endif()
