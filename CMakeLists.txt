@@ -11,37 +11,55 @@ endif()
 
 option(GEOMLOSS_BUILD_TESTS "Build the gtest suite" ON)
 option(GEOMLOSS_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(GEOMLOSS_WITH_TORCH "Build the LibTorch ops (libgeomloss/torch)" ON)
+option(GEOMLOSS_WITH_TORCH "Build the LibTorch ops (libgeomloss/torch) and the trainers" ON)
 option(GEOMLOSS_BUILD_FUZZERS "Build libFuzzer targets (clang, ASan+UBSan)" OFF)
 
+# Every dependency, found once (Debian 12's packages; scripts/install-deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc features2d calib3d)
+find_package(SQLite3 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
 if(GEOMLOSS_WITH_TORCH)
   # Debian's libtorch-dev reports 1.13.0 in its config file although the package is 1.13.1.
   find_package(Torch 1.13 REQUIRED)
+  # LibTorch's at::parallel_for templates compile into our own files and need -fopenmp to run
+  # on more than one thread; Debian's LibTorch uses GCC's libgomp, which -fopenmp links.
+  find_package(OpenMP REQUIRED COMPONENTS CXX)
+endif()
+if(GEOMLOSS_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(GEOMLOSS_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
 endif()
 
+include(cmake/GeomlossTargets.cmake)
+
+# The modules, lowest layer first (docs/architecture.md).
 add_subdirectory(libgeomloss)
-add_subdirectory(sfm_io)
-add_subdirectory(sfm_io/synthetic)
+add_subdirectory(sfm)
+add_subdirectory(datasets)
+add_subdirectory(synthetic)
 if(GEOMLOSS_WITH_TORCH)
   add_subdirectory(trainers)
 endif()
+add_subdirectory(localizer)
 add_subdirectory(evaluation)
-add_subdirectory(evaluation/localizer)
+add_subdirectory(experiments)
 add_subdirectory(apps)
 
 if(GEOMLOSS_BUILD_TESTS)
   enable_testing()
-  find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
-
 if(GEOMLOSS_BUILD_BENCH)
-  find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
-
 if(GEOMLOSS_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()

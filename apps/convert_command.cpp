@@ -21,7 +21,7 @@ struct ConvertOptions {
 };
 
 void run_convert(const ConvertOptions& options) {
-  const sfm::Scene scene = load_model(options.input).scene;
+  const sfm::Scene scene = sfm::open_model(options.input.path, options.input.open_options()).scene;
   sfm::write_colmap_model(scene, options.out, options.to);
   std::cerr << fmt::format("geomloss convert: wrote {} cameras, {} images, {} points to {} ({})\n",
                            scene.cameras.size(), scene.images.size(), scene.points3D.size(),

@@ -1,210 +1,60 @@
 // `geomloss import --format colmap|nvm|bundler|cambridge|7scenes --input PATH --out DIR`:
 // reads a model or a dataset folder and writes the canonical dataset directory
-// (docs/formats.md, "Dataset directory"). The readers, the split rules and the writer live
-// in geomloss_sfm; this file maps options onto them and prints the summary.
+// (docs/formats.md, "Dataset directory"). The importers, the split rules and the writer live
+// in datasets/; this file maps options onto them and prints the summary.
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <string>
-#include <vector>
 
 #include <fmt/format.h>
 
 #include "commands.h"
-#include "geomloss/sfm/bundler_io.h"
-#include "geomloss/sfm/cambridge.h"
-#include "geomloss/sfm/colmap_io.h"
-#include "geomloss/sfm/dataset.h"
-#include "geomloss/sfm/nvm_io.h"
-#include "geomloss/sfm/seven_scenes.h"
+#include "geomloss/datasets/dataset.h"
+#include "geomloss/datasets/importers.h"
 
 namespace geomloss::apps {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct ImportOptions {
-  std::string format;
-  std::string input;
-  std::string out;
-  std::string images;
-  std::string list;
-  std::string test_list;
+struct ImportCliOptions {
+  std::string format, input, out, images, list, test_list;
   std::size_t test_every = 8;
   bool overwrite = false;
   std::size_t details = 20;
-  // nvm
   std::string nvm_origin = "principal";
   std::size_t nvm_model = 0;
-  sfm::CambridgeOptions cambridge;
-  sfm::SevenScenesOptions seven;
+  datasets::CambridgeOptions cambridge;
+  datasets::SevenScenesOptions seven;
+
+  datasets::ImportOptions import_options() const {
+    datasets::ImportOptions i;
+    i.format = *datasets::parse_source_format(format);
+    i.input = input;
+    i.images = images;
+    i.test_list = test_list;
+    i.test_every = test_every;
+    i.bundler_list = list;
+    i.nvm_origin = nvm_origin == "topleft" ? sfm::NvmMeasurementOrigin::kTopLeft
+                                           : sfm::NvmMeasurementOrigin::kPrincipalPoint;
+    i.nvm_model = nvm_model;
+    i.cambridge = cambridge;
+    i.seven_scenes = seven;
+    return i;
+  }
 };
 
-std::string absolute_string(const fs::path& p) { return fs::absolute(p).lexically_normal().string(); }
-
-// The images folder: --images, else the format's own guess (may not exist).
-std::string images_dir_or(const ImportOptions& o, const fs::path& fallback) {
-  return o.images.empty() ? absolute_string(fallback) : absolute_string(o.images);
-}
-
-// Sizes of the named images found under `dir` (PNG/JPEG headers).
-sfm::ImageSizeMap image_sizes(const std::vector<std::string>& names, const fs::path& dir) {
-  sfm::ImageSizeMap sizes;
-  for (const std::string& name : names) {
-    if (const auto s = sfm::read_image_size(dir / name)) sizes[name] = *s;
-  }
-  return sizes;
-}
-
-void apply_split(const ImportOptions& o, sfm::ImportedScene* imported) {
-  if (!o.test_list.empty()) {
-    imported->split = sfm::split_from_test_list(imported->scene, o.test_list);
-    imported->metadata.notes["split"] = "test images from " + absolute_string(o.test_list) + ", the rest train";
-  } else {
-    imported->split = sfm::split_every_nth(imported->scene, o.test_every);
-    imported->metadata.notes["split"] =
-        o.test_every == 0
-            ? std::string("all images train (--test-every 0)")
-            : fmt::format("image names sorted; position i (0-based) to test when i % {} == 0, else train",
-                          o.test_every);
-  }
-}
-
-sfm::ImportedScene import_colmap(const ImportOptions& o) {
-  sfm::ImportedScene imported;
-  imported.scene = sfm::read_colmap_model(o.input);
-  imported.metadata.source_format = "colmap";
-  imported.metadata.units = "unknown";
-  if (!o.images.empty()) {
-    imported.metadata.images_dir = absolute_string(o.images);
-  } else {
-    // COLMAP projects keep images/ beside sparse/ (PROJECT/sparse/0 or PROJECT/sparse).
-    const fs::path model = fs::absolute(o.input).lexically_normal();
-    std::string found;
-    for (const fs::path& candidate : {model.parent_path() / "images", model.parent_path().parent_path() / "images"}) {
-      if (fs::is_directory(candidate)) {
-        found = candidate.lexically_normal().string();
-        break;
-      }
-    }
-    if (found.empty()) {
-      imported.metadata.notes["images_dir"] = "not located: copy them to DIR/images or edit images_dir";
-    }
-    imported.metadata.images_dir = found.empty() ? "images" : found;
-  }
-  apply_split(o, &imported);
-  return imported;
-}
-
-sfm::ImportedScene import_nvm(const ImportOptions& o) {
-  sfm::NvmReadOptions read_options;
-  if (o.nvm_origin == "topleft") read_options.measurement_origin = sfm::NvmMeasurementOrigin::kTopLeft;
-  const fs::path images = o.images.empty() ? fs::path(o.input).parent_path() : fs::path(o.images);
-  sfm::NvmFile file = sfm::read_nvm(fs::path(o.input), read_options);
-  if (o.nvm_model >= file.models.size()) {
-    throw sfm::FormatError(o.input, fmt::format("has {} models; --nvm-model {} does not exist",
-                                                file.models.size(), o.nvm_model));
-  }
-  // The principal point NVM lacks comes from the image sizes: read again when any is found.
-  std::vector<std::string> names;
-  for (const auto& kv : file.models[o.nvm_model].scene.images) names.push_back(kv.second.name);
-  read_options.image_sizes = image_sizes(names, images);
-  if (!read_options.image_sizes.empty()) file = sfm::read_nvm(fs::path(o.input), read_options);
-
-  sfm::ImportedScene imported;
-  sfm::NvmModel& model = file.models[o.nvm_model];
-  imported.scene = std::move(model.scene);
-  imported.metadata.source_format = "nvm";
-  imported.metadata.units = "unknown";
-  imported.metadata.images_dir = images_dir_or(o, images);
-  std::uint64_t other = 0;
-  for (std::size_t m = 0; m < file.models.size(); ++m) {
-    if (m != o.nvm_model) other += file.models[m].scene.images.size();
-  }
-  if (other != 0) imported.metadata.skipped["images of other nvm models"] = other;
-  imported.metadata.notes["nvm_model"] =
-      fmt::format("model {} of {}; measurements relative to the {}", o.nvm_model, file.models.size(),
-                  o.nvm_origin == "topleft" ? "top-left corner" : "principal point");
-  if (!model.images_without_principal_point.empty()) {
-    imported.metadata.notes["principal_point"] =
-        fmt::format("{} images of unknown size: principal point (0, 0), observations centred",
-                    model.images_without_principal_point.size());
-  }
-  apply_split(o, &imported);
-  return imported;
-}
-
-sfm::ImportedScene import_bundler(const ImportOptions& o) {
-  const fs::path bundle(o.input);
-  fs::path list = o.list;
-  if (list.empty() && fs::is_regular_file(bundle.parent_path() / "list.txt")) {
-    list = bundle.parent_path() / "list.txt";
-  }
-  const fs::path images = o.images.empty() ? bundle.parent_path() : fs::path(o.images);
-  sfm::BundlerReadOptions read_options;
-  if (!list.empty()) {
-    std::ifstream in(list, std::ios::binary);
-    if (!in) throw sfm::FormatError(list.string(), "cannot open the list file");
-    std::vector<std::string> names;
-    for (const auto& e : sfm::read_bundler_list(in, list.string())) names.push_back(e.name);
-    read_options.image_sizes = image_sizes(names, images);
-  }
-  sfm::BundlerModel model = sfm::read_bundler(bundle, list, read_options);
-  sfm::ImportedScene imported;
-  imported.scene = std::move(model.scene);
-  imported.metadata.source_format = "bundler";
-  imported.metadata.units = "unknown";
-  imported.metadata.images_dir = images_dir_or(o, images);
-  if (!model.unregistered.empty()) {
-    imported.metadata.skipped["unregistered camera"] = model.unregistered.size();
-    for (const auto& u : model.unregistered) {
-      imported.details.push_back(fmt::format("{}: camera {} ({}) is unregistered (all zeros): skipped",
-                                             bundle.string(), u.index, u.name));
-    }
-  }
-  imported.metadata.notes["list"] =
-      list.empty() ? std::string("none: images named by their 0-based camera index")
-                   : absolute_string(list);
-  if (!model.images_without_principal_point.empty()) {
-    imported.metadata.notes["principal_point"] =
-        fmt::format("{} images of unknown size: principal point (0, 0), observations centred",
-                    model.images_without_principal_point.size());
-  }
-  apply_split(o, &imported);
-  return imported;
-}
-
-void run_import(const ImportOptions& o) {
-  sfm::ImportedScene imported;
-  if (o.format == "colmap") {
-    imported = import_colmap(o);
-  } else if (o.format == "nvm") {
-    imported = import_nvm(o);
-  } else if (o.format == "bundler") {
-    imported = import_bundler(o);
-  } else if (o.format == "cambridge") {
-    sfm::CambridgeOptions c = o.cambridge;
-    if (!o.images.empty()) c.images_dir = absolute_string(o.images);
-    imported = sfm::read_cambridge_scene(o.input, c);
-  } else {  // 7scenes (CLI11 checks the set)
-    sfm::SevenScenesOptions s = o.seven;
-    if (!o.images.empty()) s.images_dir = absolute_string(o.images);
-    imported = sfm::read_seven_scenes(o.input, s);
-  }
-  if (imported.metadata.source_path.empty()) imported.metadata.source_path = absolute_string(o.input);
-  if (imported.split.train.empty()) {
-    throw std::runtime_error(fmt::format("{}: no training images ({} images, {} test)", o.input,
-                                         imported.scene.images.size(), imported.split.test.size()));
-  }
-  sfm::WriteDatasetOptions write_options;
+void run_import(const ImportCliOptions& o) {
+  const datasets::ImportedScene imported = datasets::import_scene(o.import_options());
+  datasets::WriteDatasetOptions write_options;
   write_options.overwrite = o.overwrite;
-  const sfm::DatasetMetadata m = sfm::write_dataset(o.out, imported.scene, imported.split.train,
+  const datasets::DatasetMetadata m = datasets::write_dataset(o.out, imported.scene, imported.split.train,
                                                     imported.split.test, imported.metadata, write_options);
 
-  const sfm::DatasetCounts& c = m.counts;
-  std::cout << fmt::format("geomloss import: wrote {} ({} from {})\n", o.out, m.source_format, m.source_path);
+  const datasets::DatasetCounts& c = m.counts;
+  std::cout << fmt::format("geomloss import: wrote {} ({} from {})\n", o.out, datasets::source_format_name(m.source_format),
+                           m.source_path);
   std::cout << fmt::format("  cameras {}, images {} (train {}, test {}), points {}, observations {}\n",
                            c.cameras, c.images, c.train, c.test, c.points, c.observations);
   std::cout << fmt::format("  frame offset (mean training centre) {:.9g} {:.9g} {:.9g} ({})\n",
@@ -228,7 +78,7 @@ void run_import(const ImportOptions& o) {
 }  // namespace
 
 void add_import_command(CLI::App& app) {
-  auto o = std::make_shared<ImportOptions>();
+  auto o = std::make_shared<ImportCliOptions>();
   CLI::App* cmd = app.add_subcommand(
       "import", "Import a model or dataset into a geomloss dataset directory (docs/formats.md)");
   cmd->add_option("--format", o->format, "colmap, nvm, bundler, cambridge or 7scenes")

@@ -37,36 +37,13 @@ std::string extent_text(const sfm::Extent& e) {
                      s.y(), s.z());
 }
 
-struct Summary {
-  sfm::SceneStatistics statistics;
-  std::string format;
-};
-
-// A COLMAP binary model or an NVM file is summarised in one streaming pass (no Scene: several
-// times faster and smaller on large models, with the same checks and numbers); anything else
-// is loaded. An NVM file's first model, as load_model() takes.
-Summary summarise(const ModelSource& source) {
-  const std::filesystem::path path(source.path);
-  if (std::filesystem::is_directory(path) &&
-      sfm::detect_colmap_format(path) == sfm::ColmapFormat::kBinary) {
-    return {sfm::compute_colmap_binary_statistics(path), "colmap"};
-  }
-  if (path.extension() == ".nvm" && std::filesystem::is_regular_file(path)) {
-    return {sfm::compute_nvm_statistics(path), "nvm"};
-  }
-  const LoadedModel loaded = load_model(source);
-  Summary summary{sfm::compute_statistics(loaded.scene), loaded.format};
-  summary.statistics.images += loaded.unregistered;
-  return summary;
-}
-
 void run_inspect(const InspectOptions& options) {
-  const Summary summary = summarise(options.source);
+  const sfm::ModelSummary summary = sfm::summarize_model(options.source.path, options.source.open_options());
   const sfm::SceneStatistics& s = summary.statistics;
   if (options.json) {
     nlohmann::json j = {
         {"model", options.source.path},
-        {"format", summary.format},
+        {"format", sfm::model_format_name(summary.format)},
         {"cameras", s.cameras},
         {"images", s.images},
         {"registered_images", s.registered_images},

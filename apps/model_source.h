@@ -1,13 +1,12 @@
-// A model given on the command line: a COLMAP folder, an .nvm file or a Bundler .out file,
-// read with the reader its path implies. Shared by `inspect` and `convert`.
+// The options that name a model on the command line (`inspect`, `convert`): its path,
+// Bundler's --list and NVM's --nvm-origin.
 #pragma once
 
-#include <cstddef>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
-#include "geomloss/sfm/scene.h"
+#include "geomloss/sfm/open_model.h"
 
 namespace geomloss::apps {
 
@@ -15,18 +14,12 @@ struct ModelSource {
   std::string path;
   std::string list;                      // Bundler list.txt
   std::string nvm_origin = "principal";  // or "topleft"
-};
 
-struct LoadedModel {
-  sfm::Scene scene;
-  std::string format;            // colmap, nvm or bundler
-  std::size_t unregistered = 0;  // Bundler cameras without a pose
+  sfm::OpenModelOptions open_options() const;
 };
 
 // Adds the positional or named path option (`name`, e.g. "MODEL" or "--input") and --list,
 // --nvm-origin.
 void add_model_source_options(CLI::App& cmd, ModelSource& source, const std::string& name);
-
-LoadedModel load_model(const ModelSource& source);
 
 }  // namespace geomloss::apps

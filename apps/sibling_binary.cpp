@@ -14,4 +14,9 @@ std::filesystem::path running_binary() {
 
 std::filesystem::path sibling_binary(const std::string& name) { return running_binary().parent_path() / name; }
 
+std::filesystem::path step_binary() {
+  const std::filesystem::path light = sibling_binary("geomloss");
+  return std::filesystem::exists(light) ? light : running_binary();
+}
+
 }  // namespace geomloss::apps

@@ -13,4 +13,9 @@ std::filesystem::path running_binary();
 // `name` in the running binary's folder (it may not exist).
 std::filesystem::path sibling_binary(const std::string& name);
 
+// The binary the orchestrating commands (demo, sweep-beta) run their steps with: geomloss
+// beside this one (without LibTorch, so synth, localize and tables do not load it; it hands
+// train and eval on), else this binary.
+std::filesystem::path step_binary();
+
 }  // namespace geomloss::apps

@@ -1,5 +1,5 @@
 // `geomloss synth --preset street|room --out DIR`: renders a synthetic world
-// (sfm_io/synthetic) and writes it as the canonical dataset directory (docs/formats.md,
+// (synthetic/) and writes it as the canonical dataset directory (docs/formats.md,
 // "Synthetic datasets"). The presets, the renderer and the writer live in
 // geomloss_synthetic; this file maps options onto them and reports progress.
 #include <iostream>
@@ -86,8 +86,8 @@ void run_synth(const SynthOptions& o) {
   const gs::WrittenSyntheticDataset w = gs::write_synthetic_dataset(o.out, ds, wo);
   progress.finish();
 
-  const sfm::DatasetMetadata& m = w.metadata;
-  const sfm::DatasetCounts& c = m.counts;
+  const datasets::DatasetMetadata& m = w.metadata;
+  const datasets::DatasetCounts& c = m.counts;
   std::cout << fmt::format("geomloss synth: wrote {} ({}, seed {}, {}x{})\n", o.out, o.preset, o.seed, o.width,
                            o.height);
   std::cout << fmt::format("  cameras {}, images {} (train {}, test {}), points {}, observations {}\n", c.cameras,

@@ -50,7 +50,7 @@ void run_train(TrainCliOptions& o, const CLI::App& cmd) {
   if (progress) progress->finish();
   std::cout << fmt::format("run: {}\n", o.s.out.string());
   for (const auto& st : r.stages) {
-    std::cout << fmt::format("  {}: {} after {} iterations in {:.1f} s ({:.2f} s per epoch)", st.loss, st.status,
+    std::cout << fmt::format("  {}: {} after {} iterations in {:.1f} s ({:.2f} s per epoch)", st.loss, tr::status_name(st.status),
                              st.iterations, st.seconds, st.seconds_per_epoch);
     if (st.final.contains("loss")) std::cout << fmt::format(", final loss {:.5g}", st.final["loss"].get<double>());
     std::cout << "\n";
@@ -59,7 +59,7 @@ void run_train(TrainCliOptions& o, const CLI::App& cmd) {
   if (!r.final_checkpoint.empty()) std::cout << "  checkpoint: " << r.final_checkpoint.string() << "\n";
   std::cout << "  log: " << (o.s.out / "log.jsonl").string() << ", summary: " << (o.s.out / "summary.json").string()
             << "\n";
-  if (r.status == "diverged") throw std::runtime_error("training diverged (see summary.json)");
+  if (r.status == tr::RunStatus::kDiverged) throw std::runtime_error("training diverged (see summary.json)");
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// The structure-based baseline's time per query (evaluation/localizer), on a rendered street
+// The structure-based baseline's time per query (localizer/), on a rendered street
 // at 640 x 480 (the first two training walks, 60 training and 20 test images, every nuisance
 // on: the scene of localizer_synthetic_street_test), map built once before timing.
 //
@@ -31,13 +31,14 @@
 
 #include "geomloss/localizer/localizer.h"
 #include "geomloss/localizer/map_builders.h"
-#include "geomloss/sfm/dataset.h"
+#include "geomloss/datasets/dataset.h"
 #include "geomloss/synthetic/dataset_writer.h"
 #include "geomloss/synthetic/presets.h"
 #ifdef GEOMLOSS_HAVE_TRAINERS
 #include <torch/utils.h>
 
-#include "geomloss/trainers/data.h"
+#include "geomloss/trainers/batch_loader.h"
+#include "geomloss/trainers/image_preparation.h"
 #include "geomloss/trainers/posenet.h"
 #endif
 
@@ -47,9 +48,10 @@ namespace fs = std::filesystem;
 namespace gl = geomloss::localizer;
 namespace gs = geomloss::synthetic;
 namespace sfm = geomloss::sfm;
+namespace datasets = geomloss::datasets;
 
 struct Setup {
-  sfm::Dataset dataset;
+  datasets::Dataset dataset;
   std::unique_ptr<gl::Localizer> localizer;
   fs::path remove_dir;  // a temporary dataset removed at exit
   ~Setup() {
@@ -80,7 +82,7 @@ void build(Setup& out) {
       std::fprintf(stderr, "localize_bench: rendering the street into %s\n", dir.string().c_str());
       gs::write_synthetic_dataset(dir, gs::make_street(po), wo);
     }
-    out.dataset = sfm::read_dataset(dir);
+    out.dataset = datasets::read_dataset(dir);
     const fs::path images = out.dataset.images_path();
     const auto t0 = std::chrono::steady_clock::now();
     gl::Map map = gl::map_by_triangulation(out.dataset.scene, out.dataset.train,

@@ -1,7 +1,6 @@
-// `geomloss inspect` against `colmap model_analyzer` on a Cambridge-sized model (the sfm_io
-// speed issue): 8,000 images, 2,000,000 points, 10,000,000 observations, written once as a
+// `geomloss inspect` against `colmap model_analyzer` on a Cambridge-sized model: 8,000 images, 2,000,000 points, 10,000,000 observations, written once as a
 // COLMAP binary model (sfm::write_colmap_model) and as an NVM file of the same model (a small
-// writer below; sfm_io has no NVM writer), into a temporary folder under $TMPDIR (/tmp) that
+// writer below; sfm/ has no NVM writer), into a temporary folder under $TMPDIR (/tmp) that
 // is removed at the end.
 //
 //   model_inspect_bench [--benchmark_filter=...]

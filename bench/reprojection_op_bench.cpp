@@ -1,6 +1,6 @@
 // reprojection_loss forward + backward: the geomloss op (core functors, ceres::Jet gradient)
 // against the same loss written with plain LibTorch tensor ops and autograd
-// (geomloss/torch/tensor_reference.h), on the same float32 batch and the same thread count.
+// (geomloss/testing/tensor_reference.h, tests/support), on the same float32 batch and the same thread count.
 //
 //   BM_ReprojectionOp/64/1024         the op, forward + backward (what training runs)
 //   BM_ReprojectionTensor/64/1024     the tensor-op version, forward + backward
@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "geomloss/torch/ops.h"
-#include "geomloss/torch/tensor_reference.h"
+#include "geomloss/testing/tensor_reference.h"
 
 namespace {
 

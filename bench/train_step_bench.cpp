@@ -14,7 +14,7 @@
 //   BM_TrainStepPython/<backbone>      /usr/bin/python3 bench/python/train_step.py as a child
 //                                      (DataLoader(num_workers=2), PIL, torchvision transforms);
 //                                      its own timing of the steps after warm-up; the
-//                                      ratio the trainer is judged by (issue #5) is against
+//                                      speed ratio the trainer is held to is against
 //                                      this script as a PyTorch user writes it (NCHW)
 //   BM_TrainStepPython/<b>/tuned       the same script with what the C++ trainer adds to a
 //                                      plain PyTorch loop: channels-last (--channels-last,
@@ -48,11 +48,12 @@
 #include <string>
 #include <vector>
 
-#include "geomloss/sfm/dataset.h"
+#include "geomloss/datasets/dataset.h"
 #include "geomloss/synthetic/dataset_writer.h"
 #include "geomloss/synthetic/presets.h"
 #include "geomloss/torch/ops.h"
-#include "geomloss/trainers/data.h"
+#include "geomloss/trainers/batch_loader.h"
+#include "geomloss/trainers/image_preparation.h"
 #include "geomloss/trainers/memory.h"
 #include "geomloss/trainers/posenet.h"
 
@@ -104,7 +105,7 @@ const Data& data() {
                    kTrainImages, out.dir.string().c_str());
       geomloss::synthetic::write_synthetic_dataset(out.dir, geomloss::synthetic::make_street(po), wo);
     }
-    const geomloss::sfm::Dataset dataset = geomloss::sfm::read_dataset(out.dir);
+    const geomloss::datasets::Dataset dataset = geomloss::datasets::read_dataset(out.dir);
     out.samples = gt::make_samples(dataset, "train");
     gt::SampleOptions with_points;
     with_points.with_points = true;

@@ -5,19 +5,19 @@
 #include <vector>
 
 #include "fuzz_common.h"
-#include "geomloss/sfm/cambridge.h"
+#include "geomloss/datasets/cambridge.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace geomloss;
   try {
     auto in = fuzz::as_stream(fuzz::as_view(data, size));
-    const sfm::CambridgeLabelFile file =
-        sfm::read_cambridge_labels(in, "dataset_train.txt", "KingsCollege");
+    const datasets::CambridgeLabelFile file =
+        datasets::read_cambridge_labels(in, "dataset_train.txt", "KingsCollege");
     std::vector<Eigen::Vector3d> centres;
-    for (const sfm::CambridgeLabel& label : file.labels) {
+    for (const datasets::CambridgeLabel& label : file.labels) {
       if (label.finite) centres.push_back(label.centre);
     }
-    (void)sfm::cambridge_outliers(centres);
+    (void)datasets::cambridge_outliers(centres);
   } catch (const sfm::FormatError&) {
   }
   return 0;

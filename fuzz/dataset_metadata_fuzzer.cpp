@@ -12,7 +12,7 @@
 #include <string>
 
 #include "fuzz_common.h"
-#include "geomloss/sfm/dataset.h"
+#include "geomloss/datasets/dataset.h"
 
 namespace {
 
@@ -55,9 +55,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   write_file(temp_path(), bytes);
   try {
     if (mode == 0) {
-      (void)sfm::read_dataset_metadata(temp_path());
+      (void)datasets::read_dataset_metadata(temp_path());
     } else {
-      (void)sfm::split_from_test_list(list_scene(), temp_path());
+      (void)datasets::split_from_test_list(list_scene(), temp_path());
     }
   } catch (const sfm::FormatError&) {
   }

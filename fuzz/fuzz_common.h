@@ -1,5 +1,5 @@
 // Helpers shared by the libFuzzer targets (fuzz/README.md). Every target feeds the input to
-// one sfm_io reader and catches geomloss::sfm::FormatError only: any other exception escapes
+// one sfm/ or datasets/ reader and catches geomloss::sfm::FormatError only: any other exception escapes
 // (libFuzzer reports it as a crash: "deadly signal" after std::terminate), as do sanitizer
 // reports, timeouts and allocations above -malloc_limit_mb.
 #pragma once

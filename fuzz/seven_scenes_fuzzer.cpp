@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "fuzz_common.h"
-#include "geomloss/sfm/seven_scenes.h"
+#include "geomloss/datasets/seven_scenes.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace geomloss;
@@ -14,13 +14,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     auto in = fuzz::as_stream(bytes);
     if (mode == 0) {
-      const Eigen::Matrix4d m = sfm::read_seven_scenes_pose(in, "frame-000000.pose.txt");
+      const Eigen::Matrix4d m = datasets::read_seven_scenes_pose(in, "frame-000000.pose.txt");
       if (m.allFinite()) {
         sfm::Image image;
-        sfm::set_pose_from_camera_to_world(m, "frame-000000.pose.txt", &image);
+        datasets::set_pose_from_camera_to_world(m, "frame-000000.pose.txt", &image);
       }
     } else {
-      (void)sfm::read_seven_scenes_split(in, "TrainSplit.txt");
+      (void)datasets::read_seven_scenes_split(in, "TrainSplit.txt");
     }
   } catch (const sfm::FormatError&) {
   }

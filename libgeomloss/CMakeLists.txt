@@ -1,8 +1,8 @@
 # Header-only core: the maths, templated on the scalar. Needs only the standard library.
-add_library(geomloss_core INTERFACE)
-target_include_directories(geomloss_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_features(geomloss_core INTERFACE cxx_std_17)
+geomloss_add_library(core INTERFACE)
 
+# Small helpers every module may use: the parallel loop, SplitMix64 hashing, child processes.
+add_subdirectory(util)
 add_subdirectory(ceres)
 if(GEOMLOSS_WITH_TORCH)
   add_subdirectory(torch)

@@ -28,12 +28,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Label poses handed in must be the dataset's own, in its original frame: a label centre
-// off by the dataset's frame_offset is the mistake this catches. Loose enough for labels
-// that went through float.
-constexpr double kLabelCentreRelTolerance = 1e-5;
-constexpr double kLabelRotationToleranceDeg = 0.01;
-
 std::string g9(double v) { return fmt::format("{:.9g}", v); }
 
 void write_text_file(const fs::path& path, const std::string& text) {
@@ -72,23 +66,6 @@ std::vector<std::string> extra_column_names(const std::vector<PoseResult>& resul
     }
   }
   return names;
-}
-
-void check_label_matches_dataset(const PoseResult& r, const sfm::Image& image) {
-  const Eigen::Vector3d centre = image.centre();
-  const double off = (r.label_centre - centre).norm();
-  if (!(off <= kLabelCentreRelTolerance * (1 + centre.norm()))) {
-    throw std::invalid_argument(fmt::format(
-        "image '{}': label centre ({}, {}, {}) is {} m from the dataset's ({}, {}, {}); labels "
-        "must be in the dataset's ORIGINAL frame (add frame_offset back)",
-        r.image, g9(r.label_centre.x()), g9(r.label_centre.y()), g9(r.label_centre.z()), g9(off),
-        g9(centre.x()), g9(centre.y()), g9(centre.z())));
-  }
-  const double angle = quaternion_angle_deg(image.q.data(), r.label_q.data());
-  if (!(angle <= kLabelRotationToleranceDeg)) {
-    throw std::invalid_argument(fmt::format(
-        "image '{}': label quaternion is {} degrees from the dataset's", r.image, g9(angle)));
-  }
 }
 
 std::string per_image_csv(const std::vector<PoseResult>& results,
@@ -186,11 +163,11 @@ PoseResult parse_row(const CsvRowReader& row, const std::vector<std::string>& ex
   if (r.localized) {
     for (int i = 0; i < 3; ++i) r.predicted_centre[i] = row.number(1 + i);
     for (int i = 0; i < 4; ++i) r.predicted_q[i] = row.number(4 + i);
-    if (r.predicted_q.norm() == 0) row.fail("the predicted quaternion is zero");
+    if (!is_usable_quaternion(r.predicted_q.data())) row.fail("the predicted quaternion is zero (or cannot be normalised)");
   }
   for (int i = 0; i < 3; ++i) r.label_centre[i] = row.number(8 + i);
   for (int i = 0; i < 4; ++i) r.label_q[i] = row.number(11 + i);
-  if (r.label_q.norm() == 0) row.fail("the label quaternion is zero");
+  if (!is_usable_quaternion(r.label_q.data())) row.fail("the label quaternion is zero (or cannot be normalised)");
   const double position = row.number(15, true);
   const double rotation = row.number(16, true);
   r.inference_ms = row.number(17);
@@ -277,39 +254,76 @@ const std::vector<std::string>& per_image_columns() {
   return columns;
 }
 
-void write_eval_dir(const fs::path& eval_dir, const sfm::Dataset& dataset,
-                    const std::vector<PoseResult>& results, const nlohmann::json& info,
+nlohmann::json EvalInfo::to_json() const {
+  return {{"method", method}, {"method_label", method_label}, {"scene", scene},
+          {"split", split},   {"converged", converged},       {"settings", settings}};
+}
+
+EvalInfo EvalInfo::from_json(const nlohmann::json& summary, const std::string& path) {
+  const std::string problem = detail::info_problem(summary);
+  if (!problem.empty()) throw sfm::FormatError(path, problem);
+  EvalInfo info;
+  info.method = summary["method"].get<std::string>();
+  info.method_label = summary["method_label"].get<std::string>();
+  info.scene = summary["scene"].get<std::string>();
+  info.split = summary["split"].get<std::string>();
+  info.converged = summary["converged"].get<bool>();
+  info.settings = summary["settings"];
+  return info;
+}
+
+std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,
+                                               const std::vector<Prediction>& predictions) {
+  std::unordered_map<std::string, sfm::image_t> id_of_name;
+  for (const auto& [id, image] : dataset.scene.images) id_of_name.emplace(image.name, id);
+  std::set<sfm::image_t> seen;
+  std::vector<PoseResult> results;
+  results.reserve(predictions.size());
+  for (const Prediction& p : predictions) {
+    const auto it = id_of_name.find(p.image);
+    if (it == id_of_name.end()) {
+      throw std::invalid_argument("image '" + p.image + "' is not in the dataset " + dataset.dir.string());
+    }
+    if (!seen.insert(it->second).second) throw std::invalid_argument("image '" + p.image + "' is listed twice");
+    const sfm::Image& image = dataset.scene.images.at(it->second);
+    PoseResult r;
+    r.image = p.image;
+    r.localized = p.localized;
+    r.predicted_centre = p.centre;
+    r.predicted_q = p.q;
+    r.label_centre = image.centre();
+    r.label_q = Eigen::Vector4d(image.q[0], image.q[1], image.q[2], image.q[3]);
+    r.inference_ms = p.inference_ms;
+    r.extra_columns = p.extra_columns;
+    results.push_back(std::move(r));
+  }
+  return results;
+}
+
+void write_eval_dir(const fs::path& eval_dir, const datasets::Dataset& dataset,
+                    const std::vector<Prediction>& predictions, const EvalInfo& info,
                     double images_per_s) {
-  const std::string problem = detail::info_problem(info);
+  const nlohmann::json info_json = info.to_json();
+  const std::string problem = detail::info_problem(info_json);
   if (!problem.empty()) throw std::invalid_argument("write_eval_dir: " + problem);
+  std::vector<PoseResult> results;
+  try {
+    results = results_against_labels(dataset, predictions);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("write_eval_dir: ") + e.what());
+  }
   EvalSummary summary = summarize(results);  // also checks the poses are finite
   summary.images_per_s = images_per_s;
   nlohmann::json summary_json = summary_to_json(summary);
-  for (const auto& [key, value] : info.items()) {
-    if (summary_json.contains(key)) {
-      throw std::invalid_argument("write_eval_dir: info key '" + key +
-                                  "' is one summary.json computes");
-    }
-    summary_json[key] = value;
-  }
+  for (const auto& [key, value] : info_json.items()) summary_json[key] = value;
   const std::vector<std::string> extras = extra_column_names(results);
 
   std::unordered_map<std::string, sfm::image_t> id_of_name;
   for (const auto& [id, image] : dataset.scene.images) id_of_name.emplace(image.name, id);
   sfm::Scene predicted;
-  std::set<sfm::image_t> seen;
   for (const PoseResult& r : results) {
-    const auto it = id_of_name.find(r.image);
-    if (it == id_of_name.end()) {
-      throw std::invalid_argument("write_eval_dir: image '" + r.image + "' is not in the dataset " +
-                                  dataset.dir.string());
-    }
-    const sfm::Image& source = dataset.scene.images.at(it->second);
-    check_label_matches_dataset(r, source);
-    if (!seen.insert(it->second).second) {
-      throw std::invalid_argument("write_eval_dir: image '" + r.image + "' is listed twice");
-    }
     if (!r.localized) continue;
+    const sfm::Image& source = dataset.scene.images.at(id_of_name.at(r.image));
     sfm::Image image;
     image.id = source.id;
     image.name = source.name;
@@ -334,6 +348,7 @@ EvalRecord read_eval_dir(const fs::path& eval_dir) {
   const fs::path summary_path = eval_dir / "summary.json";
   const fs::path csv_path = eval_dir / "per_image.csv";
   record.summary = read_summary_json(summary_path);
+  record.info = EvalInfo::from_json(record.summary, summary_path.string());
   record.results = read_per_image_csv(csv_path);
   const std::size_t count = record.summary["count"].get<std::size_t>();
   const std::size_t failed = record.summary["failed"].get<std::size_t>();

@@ -1,21 +1,16 @@
 // Running gnuplot as a child process (gnuplot.h).
 #include "gnuplot.h"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 #include <fmt/format.h>
 
-extern char** environ;
+#include "geomloss/util/subprocess.h"
 
 namespace geomloss::evaluation::detail {
 
@@ -36,29 +31,19 @@ std::string read_text(const fs::path& path) {
   return ss.str();
 }
 
-// Runs `binary script` with stdout and stderr into `log`; returns the wait status.
-int run_gnuplot(const std::string& binary, const fs::path& script, const fs::path& log) {
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  std::string arg0 = binary, arg1 = script.string();
-  char* argv[] = {arg0.data(), arg1.data(), nullptr};
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, binary.c_str(), &actions, nullptr, argv, environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
+// Runs `binary script` with stdout and stderr into `log`.
+util::ProcessResult run_gnuplot(const std::string& binary, const fs::path& script, const fs::path& log) {
+  util::ProcessOptions options;
+  options.output = log;
+  options.null_stdin = true;
+  options.search_path = true;
+  try {
+    return util::run_process({binary, script.string()}, options);
+  } catch (const std::system_error& e) {
     throw std::runtime_error(fmt::format(
         "cannot start '{}' for {}: {} (install Debian's gnuplot-nox, or set GEOMLOSS_GNUPLOT)",
-        binary, script.string(), std::strerror(rc)));
+        binary, script.string(), std::strerror(e.code().value())));
   }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) throw std::runtime_error("waitpid for gnuplot failed");
-  }
-  return status;
 }
 
 }  // namespace
@@ -118,13 +103,12 @@ PlotFiles render_with_gnuplot(const std::string& body, const fs::path& stem,
     if (!out) throw std::runtime_error("cannot write " + files.script.string());
   }
   const fs::path log = fs::path(stem.string() + ".gnuplot.log");
-  const int status = run_gnuplot(gnuplot_binary(options), files.script, log);
+  const util::ProcessResult run = run_gnuplot(gnuplot_binary(options), files.script, log);
   const std::string messages = read_text(log);
-  const bool exited_ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
   std::string problem;
-  if (!exited_ok) {
-    problem = WIFEXITED(status) ? fmt::format("exited with status {}", WEXITSTATUS(status))
-                                : std::string("was killed by a signal");
+  if (!run.exited() || run.exit_code != 0) {
+    problem = run.exited() ? fmt::format("exited with status {}", run.exit_code)
+                           : std::string("was killed by a signal");
   } else {
     for (const fs::path& p : {files.png, files.svg}) {
       std::error_code ec;

@@ -24,7 +24,7 @@ void check_pose(const PoseResult& r) {
   if (!r.localized) return;
   const bool finite = r.predicted_centre.allFinite() && r.label_centre.allFinite() &&
                       r.predicted_q.allFinite() && r.label_q.allFinite();
-  if (!finite || r.predicted_q.norm() == 0 || r.label_q.norm() == 0) {
+  if (!finite || !is_usable_quaternion(r.predicted_q.data()) || !is_usable_quaternion(r.label_q.data())) {
     throw std::invalid_argument("image '" + r.image +
                                 "': a localized result needs finite centres and finite, "
                                 "non-zero quaternions");

@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "geomloss/sfm/dataset.h"
+#include "geomloss/datasets/dataset.h"
 
 namespace geomloss::evaluation {
 
@@ -145,7 +145,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
       result.skipped.push_back(r.dir.string() + ": no camera map: summary.json has no settings.dataset_dir");
     } else {
       try {
-        const sfm::Dataset dataset = sfm::read_dataset(dataset_dir);
+        const datasets::Dataset dataset = datasets::read_dataset(dataset_dir);
         const PlotFiles f = plot_camera_map(dataset.scene, map_cameras(r.results),
                                             run_caption(r) + ": label (blue) and predicted (red) centres",
                                             report_dir / "plots" / ("map_" + slug), options.plots,

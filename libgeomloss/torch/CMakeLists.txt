@@ -1,32 +1,20 @@
-# geomloss_torch: the LibTorch operators (TORCH_LIBRARY(geomloss, ...)), their C++ wrappers,
-# the HomoscedasticWeighting module and the plain-tensor reference implementation, in one
-# shared library that C++ links and Python loads with torch.ops.load_library.
+# geomloss_torch: the LibTorch operators (TORCH_LIBRARY(geomloss, ...)), their C++ wrappers and
+# the HomoscedasticWeighting module, in one shared library that C++ links and Python loads with
+# torch.ops.load_library.
 #
 # Only ceres/jet.h is used from Ceres (header-only), so we take Ceres' include directories and
 # not the Ceres::ceres target, which would also link glog/gflags, Threads, SuiteSparse, BLAS.
-
-# kernels.cpp holds the Jet loops and includes no LibTorch (a fast compile); the other four
-# files are the LibTorch ones.
-add_library(geomloss_torch SHARED
-  src/kernels.cpp
-  src/ops_cpu.cpp
-  src/ops_autograd.cpp
-  src/ops.cpp
-  src/tensor_reference.cpp
-)
-get_target_property(GEOMLOSS_CERES_INCLUDE_DIRS Ceres::ceres INTERFACE_INCLUDE_DIRECTORIES)
-target_include_directories(geomloss_torch
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${GEOMLOSS_CERES_INCLUDE_DIRS})
 # at::parallel_for is a header template whose OpenMP backend is a `#pragma omp parallel`
-# compiled into our own files: without -fopenmp it silently runs on one thread. Debian's
-# LibTorch uses GCC's libgomp, which is what -fopenmp links.
-find_package(OpenMP REQUIRED COMPONENTS CXX)
-target_link_libraries(geomloss_torch
-  PUBLIC geomloss_core ${TORCH_LIBRARIES}
-  PRIVATE Eigen3::Eigen OpenMP::OpenMP_CXX)
-target_compile_options(geomloss_torch PRIVATE -Wall -Wextra)
-target_compile_features(geomloss_torch PUBLIC cxx_std_17)
+# compiled into our own files: without -fopenmp it silently runs on one thread.
+#
+# kernels.cpp holds the Jet loops and includes no LibTorch (a fast compile); the other three
+# files are the LibTorch ones.
+get_target_property(GEOMLOSS_CERES_INCLUDE_DIRS Ceres::ceres INTERFACE_INCLUDE_DIRECTORIES)
+geomloss_add_library(torch SHARED
+  SOURCES src/kernels.cpp src/ops_cpu.cpp src/ops_autograd.cpp src/ops.cpp
+  PUBLIC geomloss::core ${TORCH_LIBRARIES}
+  PRIVATE Eigen3::Eigen OpenMP::OpenMP_CXX
+  PRIVATE_INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/src ${GEOMLOSS_CERES_INCLUDE_DIRS})
 # The Jet loops: flags that change no value (no reassociation) but let GCC drop the Jets' zero
 # derivative parts (x + 0 -> x needs -fno-signed-zeros; only the sign of an exact zero can
 # differ) and the errno/trap bookkeeping: about 1.15x faster (bench/reprojection_op_bench).

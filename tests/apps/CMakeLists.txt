@@ -1,28 +1,30 @@
 # Tests that run the built `geomloss` binary.
 geomloss_add_test(apps_model_commands_cli_test
   SOURCES model_commands_cli_test.cpp
+  LIBS geomloss::test_support
   LABELS colmap)
 target_compile_definitions(apps_model_commands_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(apps_model_commands_cli_test geomloss)
 
 # `geomloss demo --quick` end to end (a few minutes on two cores).
-if(TARGET geomloss_trainers)
-  geomloss_add_test(apps_demo_e2e_test SOURCES demo_e2e_test.cpp LIBS geomloss_sfm LABELS slow SERIAL)
+if(TARGET geomloss::trainers)
+  geomloss_add_test(apps_demo_e2e_test SOURCES demo_e2e_test.cpp LIBS geomloss::test_support geomloss::sfm LABELS slow SERIAL)
   target_compile_definitions(apps_demo_e2e_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
   add_dependencies(apps_demo_e2e_test geomloss)
 endif()
 
 # `geomloss sweep-beta` on a tiny synthetic street.
-if(TARGET geomloss_trainers)
+if(TARGET geomloss::trainers)
   geomloss_add_test(apps_sweep_beta_cli_test SOURCES sweep_beta_cli_test.cpp
-                    LIBS geomloss_trainers geomloss_synthetic LABELS torch)
+                    LIBS geomloss::test_support geomloss::trainers geomloss::synthetic LABELS torch)
   target_compile_definitions(apps_sweep_beta_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
   add_dependencies(apps_sweep_beta_cli_test geomloss)
 endif()
 
 # geomloss without LibTorch, handing train/eval/demo/sweep-beta to geomloss-torch.
-if(TARGET geomloss_trainers)
-  geomloss_add_test(apps_torch_binary_cli_test SOURCES torch_binary_cli_test.cpp LABELS torch)
+if(TARGET geomloss::trainers)
+  geomloss_add_test(apps_torch_binary_cli_test SOURCES torch_binary_cli_test.cpp LIBS geomloss::test_support
+                    LABELS torch)
   target_compile_definitions(apps_torch_binary_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
   add_dependencies(apps_torch_binary_cli_test geomloss)
 endif()

@@ -8,8 +8,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../sfm_io/sfm_test_support.h"
-#include "../command_test_support.h"
+#include "geomloss/testing/scenes.h"
+#include "geomloss/testing/command.h"
 
 namespace {
 
@@ -41,7 +41,7 @@ std::pair<double, double> first_last_loss(const fs::path& run) {
 }
 
 TEST(DemoQuick, ReportTablesPlotsAndLearning) {
-  geomloss::sfm::testing::TempDir tmp("demo_e2e");
+  geomloss::testing::TempDir tmp("demo_e2e");
   const fs::path out = tmp.path() / "demo";
   const std::string cmd = std::string(GEOMLOSS_BINARY) + " demo --quick --out " + out.string();
   geomloss::testing::CommandResult r = geomloss::testing::run_command(cmd);

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include "../command_test_support.h"
+#include "geomloss/testing/command.h"
 
 namespace {
 

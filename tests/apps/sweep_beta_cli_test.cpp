@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../trainers/trainer_test_support.h"
-#include "../command_test_support.h"
+#include "geomloss/testing/command.h"
 
 namespace {
 
@@ -22,7 +22,7 @@ std::pair<int, std::string> run(const std::string& args) {
 }
 
 TEST(SweepBetaCli, OneRunPerBetaAndThePlot) {
-  geomloss::sfm::testing::TempDir tmp("sweep_beta");
+  geomloss::testing::TempDir tmp("sweep_beta");
   const fs::path data = tmp.path() / "data", out = tmp.path() / "sweep";
   geomloss::trainers::testing::write_small_street(data, 16, 4, 64, 48);
   const std::string args = "sweep-beta --data " + data.string() + " --out " + out.string() +

@@ -9,7 +9,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "../command_test_support.h"
+#include "geomloss/testing/command.h"
 
 namespace {
 

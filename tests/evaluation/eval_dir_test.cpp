@@ -1,5 +1,5 @@
 // The evaluation directory (results.h): write_eval_dir on a dataset written with
-// sfm::write_dataset, read back by read_eval_dir and by the COLMAP text reader, exact CSV
+// datasets::write_dataset, read back by read_eval_dir and by the COLMAP text reader, exact CSV
 // lines, and bad input named by file and line.
 #include <gtest/gtest.h>
 
@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 using testing::make_fixture_dataset;
 using testing::make_info;
 using testing::read_file_bytes;
-using testing::result_for;
+using testing::prediction_for;
 using testing::TempDir;
 
 void write_text(const fs::path& p, const std::string& s) {
@@ -39,10 +39,10 @@ class EvalDirTest : public ::testing::Test {
   EvalDirTest() : tmp_("evaldir"), dataset_(make_fixture_dataset(tmp_.path() / "data")) {}
 
   // frame_7 and frame_8 (test) plus frame,3 (name with a comma); frame_8 failed.
-  std::vector<PoseResult> results() const {
-    std::vector<PoseResult> r = {result_for(dataset_, "frame_7.png", 0.5, 10),
-                                 result_for(dataset_, "frame,3.png", 2, 0),
-                                 result_for(dataset_, "frame_8.png", 0, 0)};
+  std::vector<Prediction> results() const {
+    std::vector<Prediction> r = {prediction_for(dataset_, "frame_7.png", 0.5, 10),
+                                 prediction_for(dataset_, "frame,3.png", 2, 0),
+                                 prediction_for(dataset_, "frame_8.png", 0, 0)};
     r[2].localized = false;
     r[2].inference_ms = 40;
     return r;
@@ -73,7 +73,7 @@ class EvalDirTest : public ::testing::Test {
   }
 
   TempDir tmp_;
-  sfm::Dataset dataset_;
+  datasets::Dataset dataset_;
 };
 
 TEST_F(EvalDirTest, WritesTheContractsFilesAndReadsThemBack) {
@@ -114,9 +114,13 @@ TEST_F(EvalDirTest, WritesTheContractsFilesAndReadsThemBack) {
   EXPECT_FALSE(back.results[2].localized);
   EXPECT_EQ(back.results[2].inference_ms, 40);
   for (std::size_t i = 0; i < 2; ++i) {
-    EXPECT_TRUE(back.results[i].predicted_centre.isApprox(in[i].predicted_centre, 1e-9));
-    EXPECT_TRUE(back.results[i].predicted_q.isApprox(in[i].predicted_q, 1e-8));
-    EXPECT_TRUE(back.results[i].label_centre.isApprox(in[i].label_centre, 1e-9));
+    EXPECT_TRUE(back.results[i].predicted_centre.isApprox(in[i].centre, 1e-9));
+    EXPECT_TRUE(back.results[i].predicted_q.isApprox(in[i].q, 1e-8));
+    // The labels are the dataset's own, in its original frame.
+    const sfm::Image& image = dataset_.scene.images.at(i == 0 ? 7 : 3);
+    EXPECT_TRUE(back.results[i].label_centre.isApprox(image.centre(), 1e-9));
+    EXPECT_EQ(back.info.method_label, "beta = 500");
+    EXPECT_EQ(back.info.settings["beta"], 500);
   }
 }
 
@@ -131,9 +135,9 @@ TEST_F(EvalDirTest, PredictedImagesTxtIsACOLMAPModelOfThePredictions) {
   const sfm::Image& seven = predicted.images.at(7);
   EXPECT_EQ(seven.name, "frame_7.png");
   EXPECT_EQ(seven.camera_id, 7u);
-  EXPECT_TRUE(seven.centre().isApprox(in[0].predicted_centre, 1e-12));
+  EXPECT_TRUE(seven.centre().isApprox(in[0].centre, 1e-12));
   const Eigen::Vector4d q(seven.q[0], seven.q[1], seven.q[2], seven.q[3]);
-  EXPECT_TRUE(q.isApprox(in[0].predicted_q.normalized(), 1e-12));
+  EXPECT_TRUE(q.isApprox(in[0].q.normalized(), 1e-12));
   EXPECT_EQ(predicted.images.at(3).name, "frame,3.png");
   EXPECT_TRUE(predicted.images.at(3).points2D.empty());
 }
@@ -156,7 +160,7 @@ TEST_F(EvalDirTest, ExtraColumnsFollowInOrder) {
 
 TEST_F(EvalDirTest, WriterRejectsBadInput) {
   auto in = results();
-  auto expect_invalid = [&](const std::vector<PoseResult>& r, const nlohmann::json& info,
+  auto expect_invalid = [&](const std::vector<Prediction>& r, const EvalInfo& info,
                             const std::string& detail) {
     try {
       write_eval_dir(eval_dir(), dataset_, r, info, 1);
@@ -166,23 +170,18 @@ TEST_F(EvalDirTest, WriterRejectsBadInput) {
     }
   };
   expect_invalid(in, make_info("posenet", "x"), "method 'posenet' is not one of");
-  nlohmann::json no_settings = make_info("beta", "x");
-  no_settings.erase("settings");
+  EvalInfo no_settings = make_info("beta", "x");
+  no_settings.settings = nlohmann::json::array();
   expect_invalid(in, no_settings, "settings");
-  nlohmann::json clash = make_info("beta", "x");
-  clash["count"] = 3;
-  expect_invalid(in, clash, "'count'");
   auto unknown = in;
   unknown[0].image = "nope.png";
   expect_invalid(unknown, make_info("beta", "x"), "'nope.png' is not in the dataset");
   auto twice = in;
   twice.push_back(in[2]);
   expect_invalid(twice, make_info("beta", "x"), "listed twice");
-  // A label in the centred frame (frame_offset subtracted) is caught.
-  auto centred = in;
-  centred[0].label_centre -= dataset_.metadata.frame_offset;
-  centred[0].predicted_centre -= dataset_.metadata.frame_offset;
-  expect_invalid(centred, make_info("beta", "x"), "ORIGINAL frame");
+  auto zero_q = in;
+  zero_q[0].q.setZero();
+  expect_invalid(zero_q, make_info("beta", "x"), "non-zero quaternions");
   EXPECT_FALSE(fs::exists(eval_dir() / "summary.json"));  // nothing half-written
 }
 

@@ -1,5 +1,5 @@
 // Fixtures for the evaluation tests: a small hand-made dataset written with
-// sfm::write_dataset, results with known errors, and the info summary.json needs.
+// datasets::write_dataset, predictions with known errors, and the info summary.json needs.
 #pragma once
 
 #include <cmath>
@@ -11,13 +11,13 @@
 #include <nlohmann/json.hpp>
 
 #include "geomloss/evaluation/results.h"
-#include "geomloss/sfm/dataset.h"
-#include "sfm_test_support.h"  // TempDir, read_file_bytes
+#include "geomloss/datasets/dataset.h"
+#include "geomloss/testing/scenes.h"
 
 namespace geomloss::evaluation::testing {
 
-using sfm::testing::read_file_bytes;
-using sfm::testing::TempDir;
+using geomloss::testing::read_file_bytes;
+using geomloss::testing::TempDir;
 
 // A quaternion (w, x, y, z) of `deg` degrees about the unit axis.
 inline Eigen::Vector4d axis_angle_q(double deg, const Eigen::Vector3d& axis) {
@@ -30,7 +30,7 @@ inline Eigen::Vector4d axis_angle_q(double deg, const Eigen::Vector3d& axis) {
 // exercise CSV quoting) along a street (world y) at (100, 195 + 1.5 N, 5), upright (world z
 // up) and looking along +x; images 1-6 train, 7-8 test; 40 points on a wall at x = 108. The
 // frame offset is therefore non-zero.
-inline sfm::Dataset make_fixture_dataset(const std::filesystem::path& dir) {
+inline datasets::Dataset make_fixture_dataset(const std::filesystem::path& dir) {
   sfm::Scene scene;
   sfm::Camera camera;
   camera.id = 7;
@@ -59,41 +59,45 @@ inline sfm::Dataset make_fixture_dataset(const std::filesystem::path& dir) {
     point.rgb = {200, 100, 50};
     scene.points3D[point.id] = point;
   }
-  sfm::DatasetMetadata metadata;
-  metadata.source_format = "synthetic";
+  datasets::DatasetMetadata metadata;
+  metadata.source_format = datasets::SourceFormat::kSynthetic;
   metadata.units = "metres";
-  sfm::write_dataset(dir, scene, train, test, metadata);
-  return sfm::read_dataset(dir);
+  datasets::write_dataset(dir, scene, train, test, metadata);
+  return datasets::read_dataset(dir);
 }
 
-// One result per named image: the label pose from the dataset, the prediction moved by
-// `offset` metres along world x and rotated by `deg` degrees about world z.
-inline PoseResult result_for(const sfm::Dataset& dataset, const std::string& name,
-                             double offset, double deg) {
+// One prediction per named image: the dataset's label pose moved by `offset` metres along
+// world x and rotated by `deg` degrees about world z.
+inline Prediction prediction_for(const datasets::Dataset& dataset, const std::string& name,
+                                 double offset, double deg) {
   for (const auto& [id, image] : dataset.scene.images) {
     if (image.name != name) continue;
-    PoseResult r;
+    Prediction r;
     r.image = name;
-    r.label_centre = image.centre();
-    r.label_q = Eigen::Vector4d(image.q[0], image.q[1], image.q[2], image.q[3]);
-    r.predicted_centre = r.label_centre + Eigen::Vector3d(offset, 0, 0);
+    r.centre = image.centre() + Eigen::Vector3d(offset, 0, 0);
     const Eigen::Vector4d d = axis_angle_q(deg, Eigen::Vector3d::UnitZ());
     // predicted = label * d: a relative rotation of exactly `deg`.
-    const Eigen::Quaterniond label(r.label_q[0], r.label_q[1], r.label_q[2], r.label_q[3]);
+    const Eigen::Quaterniond label(image.q[0], image.q[1], image.q[2], image.q[3]);
     const Eigen::Quaterniond delta(d[0], d[1], d[2], d[3]);
     const Eigen::Quaterniond p = label * delta;
-    r.predicted_q = Eigen::Vector4d(p.w(), p.x(), p.y(), p.z());
+    r.q = Eigen::Vector4d(p.w(), p.x(), p.y(), p.z());
     r.inference_ms = 2.5;
     return r;
   }
   throw std::invalid_argument("no image " + name);
 }
 
-inline nlohmann::json make_info(const std::string& method, const std::string& label,
-                                const std::string& scene = "fixture", bool converged = true,
-                                nlohmann::json settings = nlohmann::json::object()) {
-  return {{"method", method}, {"method_label", label}, {"scene", scene}, {"split", "test"},
-          {"converged", converged}, {"settings", std::move(settings)}};
+inline EvalInfo make_info(const std::string& method, const std::string& label,
+                          const std::string& scene = "fixture", bool converged = true,
+                          nlohmann::json settings = nlohmann::json::object()) {
+  EvalInfo info;
+  info.method = method;
+  info.method_label = label;
+  info.scene = scene;
+  info.split = "test";
+  info.converged = converged;
+  info.settings = std::move(settings);
+  return info;
 }
 
 }  // namespace geomloss::evaluation::testing

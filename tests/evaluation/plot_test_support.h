@@ -12,8 +12,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "geomloss/evaluation/plots.h"
-#include "geomloss/sfm/dataset.h"
-#include "sfm_test_support.h"
+#include "geomloss/datasets/dataset.h"
+#include "geomloss/testing/scenes.h"
 
 namespace geomloss::evaluation::testing {
 
@@ -52,7 +52,7 @@ inline void expect_plot(const PlotFiles& files, int width, int height,
   ASSERT_TRUE(std::filesystem::exists(files.png)) << files.png;
   ASSERT_TRUE(std::filesystem::exists(files.svg)) << files.svg;
   EXPECT_TRUE(std::filesystem::exists(files.script)) << files.script;
-  const auto size = sfm::read_image_size(files.png);
+  const auto size = datasets::read_image_size(files.png);
   ASSERT_TRUE(size.has_value());
   EXPECT_EQ(size->first, static_cast<std::uint64_t>(width));
   EXPECT_EQ(size->second, static_cast<std::uint64_t>(height));
@@ -60,7 +60,7 @@ inline void expect_plot(const PlotFiles& files, int width, int height,
   ASSERT_FALSE(image.empty());
   EXPECT_EQ(image.cols, width);
   EXPECT_EQ(image.rows, height);
-  const std::string svg = sfm::testing::read_file_bytes(files.svg);
+  const std::string svg = geomloss::testing::read_file_bytes(files.svg);
   for (const std::string& hex : colours) {
     EXPECT_GE(count_pixels(image, parse_hex(hex)), min_pixels) << hex << " in " << files.png;
     EXPECT_NE(svg.find(svg_stroke(parse_hex(hex))), std::string::npos) << hex << " in " << files.svg;

@@ -116,11 +116,12 @@ TEST(evaluation_plots, TrainingLogErrorsNameTheLine) {
 
 TEST(evaluation_plots, CameraMapShowsLabelsPredictionsAndGreyPoints) {
   TempDir tmp("plots");
-  const sfm::Dataset dataset = testing::make_fixture_dataset(tmp.path() / "data");
-  std::vector<PoseResult> results;
+  const datasets::Dataset dataset = testing::make_fixture_dataset(tmp.path() / "data");
+  std::vector<Prediction> predictions;
   for (const auto& [id, image] : dataset.scene.images) {
-    results.push_back(testing::result_for(dataset, image.name, 0.8, 3));
+    predictions.push_back(testing::prediction_for(dataset, image.name, 0.8, 3));
   }
+  std::vector<PoseResult> results = results_against_labels(dataset, predictions);
   results[4].localized = false;
   PlotOptions options;
   options.width = 500;

@@ -1,5 +1,5 @@
 // `geomloss tables` run as the built binary on evaluation directories written here with
-// write_eval_dir (a fixture dataset from sfm::write_dataset, a training log), checking the
+// write_eval_dir (a fixture dataset from datasets::write_dataset, a training log), checking the
 // files it writes, their content, and its errors.
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <fstream>
 
 #include "evaluation_test_support.h"
-#include "../command_test_support.h"
+#include "geomloss/testing/command.h"
 
 namespace geomloss::evaluation {
 namespace {
@@ -16,7 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::make_info;
 using testing::read_file_bytes;
-using testing::result_for;
+using testing::prediction_for;
 using testing::TempDir;
 
 using geomloss::testing::CommandResult;
@@ -53,9 +53,9 @@ class TablesCliTest : public ::testing::Test {
              const std::vector<std::pair<double, double>>& errors, nlohmann::json settings,
              bool converged = true) {
     const char* images[] = {"frame_7.png", "frame_8.png", "frame_1.png"};
-    std::vector<PoseResult> results;
+    std::vector<Prediction> results;
     for (std::size_t i = 0; i < errors.size(); ++i) {
-      results.push_back(result_for(dataset_, images[i], errors[i].first, errors[i].second));
+      results.push_back(prediction_for(dataset_, images[i], errors[i].first, errors[i].second));
     }
     if (settings.is_null()) settings = nlohmann::json::object();
     write_eval_dir(tmp_.path() / "evals" / name, dataset_, results,
@@ -70,7 +70,7 @@ class TablesCliTest : public ::testing::Test {
   fs::path out() const { return tmp_.path() / "report"; }
 
   TempDir tmp_;
-  sfm::Dataset dataset_;
+  datasets::Dataset dataset_;
 };
 
 TEST_F(TablesCliTest, WritesTablesPlotsAndIndex) {
@@ -105,7 +105,7 @@ TEST_F(TablesCliTest, WritesTablesPlotsAndIndex) {
     for (const char* ext : {".png", ".svg", ".gp"}) {
       EXPECT_TRUE(fs::exists(out() / "plots" / (std::string(plot) + ext))) << plot << ext;
     }
-    const auto size = sfm::read_image_size(out() / "plots" / (std::string(plot) + ".png"));
+    const auto size = datasets::read_image_size(out() / "plots" / (std::string(plot) + ".png"));
     ASSERT_TRUE(size.has_value()) << plot;
     EXPECT_EQ(size->first, 400u);
     EXPECT_EQ(size->second, 300u);

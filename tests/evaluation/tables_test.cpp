@@ -231,10 +231,10 @@ TEST(evaluation_tables, MarkdownEscapesPipes) {
 
 TEST(evaluation_tables, LoadTableRunFromAnEvalDir) {
   TempDir tmp("tables");
-  const sfm::Dataset dataset = testing::make_fixture_dataset(tmp.path() / "data");
-  const std::vector<PoseResult> results = {testing::result_for(dataset, "frame_7.png", 0.5, 1),
-                                           testing::result_for(dataset, "frame_8.png", 3, 4),
-                                           testing::result_for(dataset, "frame_1.png", 1, 10)};
+  const datasets::Dataset dataset = testing::make_fixture_dataset(tmp.path() / "data");
+  const std::vector<Prediction> results = {testing::prediction_for(dataset, "frame_7.png", 0.5, 1),
+                                           testing::prediction_for(dataset, "frame_8.png", 3, 4),
+                                           testing::prediction_for(dataset, "frame_1.png", 1, 10)};
   write_eval_dir(tmp.path() / "eval", dataset, results,
                  testing::make_info("beta", "beta = 250", "fixture", true, {{"beta", 250}}), 5);
   const TableRun r = load_table_run(tmp.path() / "eval");

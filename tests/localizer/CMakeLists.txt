@@ -1,20 +1,20 @@
-# Tests of localizer/ (the structure-based baseline, issue #7).
+# Tests of localizer/ (the structure-based baseline).
 
-# The issue's synthetic bar: a 640 x 480 street, >= 90 % within 0.25 m and 2 degrees.
+# The synthetic bar: a 640 x 480 street, >= 90 % within 0.25 m and 2 degrees.
 geomloss_add_test(localizer_synthetic_street_test SOURCES synthetic_street_test.cpp
-                  LIBS geomloss_localizer geomloss_synthetic LABELS slow)
+                  LIBS geomloss::test_support geomloss::localizer geomloss::synthetic LABELS slow)
 
 # RANSAC around the minimal solver against known poses.
-geomloss_add_test(localizer_p3p_ransac_test SOURCES p3p_ransac_test.cpp LIBS geomloss_localizer LABELS unit)
+geomloss_add_test(localizer_p3p_ransac_test SOURCES p3p_ransac_test.cpp LIBS geomloss::test_support geomloss::localizer LABELS unit)
 
 # The vocabulary, the cheapest-first 2D-to-3D search, the ratio test and active search.
 geomloss_add_test(localizer_prioritized_matching_test SOURCES prioritized_matching_test.cpp
-                  LIBS geomloss_localizer LABELS unit)
+                  LIBS geomloss::test_support geomloss::localizer LABELS unit)
 
 # Real COLMAP reconstructions, leave-one-out (skips when GEOMLOSS_REALDATA is unset).
 geomloss_add_test(localizer_realdata_test SOURCES realdata_leave_one_out_test.cpp
-                  LIBS geomloss_localizer geomloss_sfm LABELS realdata)
+                  LIBS geomloss::test_support geomloss::localizer geomloss::sfm LABELS realdata)
 
 # Blank, noise, empty and unrelated queries are reported failed, not crashed.
 geomloss_add_test(localizer_failure_handling_test SOURCES failure_handling_test.cpp
-                  LIBS geomloss_localizer geomloss_synthetic opencv_imgproc LABELS slow)
+                  LIBS geomloss::test_support geomloss::localizer geomloss::synthetic opencv_imgproc LABELS slow)

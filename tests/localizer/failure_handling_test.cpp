@@ -27,7 +27,7 @@ TEST(LocalizerFailures, BlankNoiseEmptyAndUnrelatedQueriesFailWhileAStreetImageL
   StreetSize size;
   size.train_frames = 12;
   size.test_frames = 2;
-  const sfm::Dataset dataset = write_small_street(tmp.path() / "street", size);
+  const datasets::Dataset dataset = write_small_street(tmp.path() / "street", size);
   const gl::Localizer localizer(
       gl::index_map(gl::map_by_triangulation(dataset.scene, dataset.train, dataset_image_path(dataset))));
   const sfm::Camera& camera = dataset.scene.cameras.begin()->second;

@@ -8,10 +8,10 @@
 #include <iostream>
 #include <string>
 
-#include "../sfm_io/sfm_test_support.h"
+#include "geomloss/testing/scenes.h"
 #include "geomloss/localizer/localizer.h"
 #include "geomloss/localizer/map_builders.h"
-#include "geomloss/sfm/dataset.h"
+#include "geomloss/datasets/dataset.h"
 #include "geomloss/synthetic/dataset_writer.h"
 #include "geomloss/synthetic/presets.h"
 
@@ -21,8 +21,9 @@ namespace fs = std::filesystem;
 namespace gl = geomloss::localizer;
 namespace gs = geomloss::synthetic;
 namespace sfm = geomloss::sfm;
+namespace datasets = geomloss::datasets;
 
-using geomloss::sfm::testing::TempDir;
+using geomloss::testing::TempDir;
 
 struct StreetSize {
   int train_frames = 60;   // over the first two training walks (y = -14 and y = +13)
@@ -30,7 +31,7 @@ struct StreetSize {
 };
 
 // The street preset at 640 x 480 with every nuisance on, written to `dir`.
-inline sfm::Dataset write_small_street(const fs::path& dir, const StreetSize& size = {}) {
+inline datasets::Dataset write_small_street(const fs::path& dir, const StreetSize& size = {}) {
   gs::PresetOptions po;
   po.seed = 1;
   po.train_sequences = 2;
@@ -45,10 +46,10 @@ inline sfm::Dataset write_small_street(const fs::path& dir, const StreetSize& si
   gs::write_synthetic_dataset(dir, ds, wo);
   std::cout << "rendered " << size.train_frames + size.test_frames << " street images at 640x480 in "
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() << " s\n";
-  return sfm::read_dataset(dir);
+  return datasets::read_dataset(dir);
 }
 
-inline gl::ImagePathFn dataset_image_path(const sfm::Dataset& dataset) {
+inline gl::ImagePathFn dataset_image_path(const datasets::Dataset& dataset) {
   const fs::path root = dataset.images_path();
   return [root](const sfm::Image& image) { return root / image.name; };
 }

@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../sfm_io/sfm_test_support.h"
+#include "geomloss/testing/scenes.h"
 #include "geomloss/localizer/localizer.h"
 #include "geomloss/localizer/map_builders.h"
 #include "geomloss/quaternion.h"

@@ -1,6 +1,6 @@
 // The baseline on a rendered street at 640 x 480 (every nuisance on): the map is triangulated
 // from the training renders with their known poses; at least 90 % of the test images must be
-// localised within 0.25 m and 2 degrees of their exact poses (the bar).
+// localised within 0.25 m and 2 degrees of their exact poses (the bar the baseline is held to).
 #include <gtest/gtest.h>
 
 #include "geomloss/quaternion.h"
@@ -11,7 +11,7 @@ namespace {
 
 TEST(LocalizerSyntheticStreet, NinetyPercentWithinQuarterMetreAndTwoDegrees) {
   TempDir tmp("localizer_street");
-  const sfm::Dataset dataset = write_small_street(tmp.path() / "street");
+  const datasets::Dataset dataset = write_small_street(tmp.path() / "street");
 
   auto t0 = std::chrono::steady_clock::now();
   gl::Map map = gl::map_by_triangulation(dataset.scene, dataset.train, dataset_image_path(dataset));

@@ -21,12 +21,13 @@
 #include <gtest/gtest.h>
 
 #include "geomloss/sfm/colmap_io.h"
-#include "geomloss/sfm/dataset.h"
+#include "geomloss/datasets/dataset.h"
 #include "geomloss/synthetic/dataset_writer.h"
 #include "geomloss/synthetic/presets.h"
 
 namespace gs = geomloss::synthetic;
 namespace sfm = geomloss::sfm;
+namespace datasets = geomloss::datasets;
 namespace fs = std::filesystem;
 
 namespace {
@@ -92,7 +93,7 @@ TEST(SyntheticColmap, ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs) {
   gs::write_synthetic_dataset(dir / "ds", ds, wo);
   std::cout << "rendered " << kImages << " images at " << kWidth << "x" << kHeight << " in "
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - t_render).count() << " s\n";
-  const sfm::Dataset ours = sfm::read_dataset(dir / "ds");
+  const datasets::Dataset ours = datasets::read_dataset(dir / "ds");
 
   // COLMAP from the images alone; the intrinsics are given as the starting value only (the
   // focal length is refined by the bundle adjustment).

@@ -1,5 +1,5 @@
 // The synthetic dataset writer (dataset_writer.h): the written directory read back through
-// sfm::read_dataset (the COLMAP binary reader) holds exact observations (reprojection under
+// datasets::read_dataset (the COLMAP binary reader) holds exact observations (reprojection under
 // the label pose < 0.01 px, computed here with Eigen's quaternion, independently of the
 // library), every observed point in front and inside the image, the points and the split as
 // documented; the pixel convention is COLMAP's, checked on the PNGs themselves (checkerboard
@@ -17,33 +17,20 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "geomloss/sfm/dataset.h"
+#include "geomloss/datasets/dataset.h"
 #include "geomloss/synthetic/dataset_writer.h"
+#include "geomloss/testing/files.h"
 #include "synthetic_test_util.h"
 
 namespace gs = geomloss::synthetic;
 namespace sfm = geomloss::sfm;
+namespace datasets = geomloss::datasets;
 namespace fs = std::filesystem;
 using namespace synthetic_test;
 
 namespace {
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag) {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("geomloss_synth_" + tag + "_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using geomloss::testing::TempDir;
 
 gs::SyntheticDataset small(const std::string& preset, int train, int test) {
   gs::PresetOptions o;
@@ -67,7 +54,7 @@ bool project_eigen(const sfm::Image& image, const std::vector<double>& pinhole, 
 
 // Every observation of the model reprojects exactly, in front of the camera and inside the
 // image; returns the largest reprojection error.
-double check_observations(const sfm::Dataset& d) {
+double check_observations(const datasets::Dataset& d) {
   const sfm::Camera& cam = d.scene.cameras.at(1);
   double worst = 0;
   std::size_t n = 0;
@@ -96,11 +83,11 @@ double check_observations(const sfm::Dataset& d) {
 }
 
 void check_written(const gs::SyntheticDataset& ds, const gs::DatasetWriterOptions& wo, const fs::path& dir) {
-  const sfm::Dataset d = sfm::read_dataset(dir);  // COLMAP binary reader + check_consistency
+  const datasets::Dataset d = datasets::read_dataset(dir);  // COLMAP binary reader + check_consistency
   const gs::Camera cam = wo.camera.width > 0 ? wo.camera : ds.camera;
 
   // Metadata.
-  EXPECT_EQ(d.metadata.source_format, "synthetic");
+  EXPECT_EQ(d.metadata.source_format, geomloss::datasets::SourceFormat::kSynthetic);
   EXPECT_EQ(d.metadata.units, "metres");
   EXPECT_EQ(d.metadata.images_dir, "images");
   for (const char* key : {"camera", "nuisances", "pixels", "points", "pose", "split", "world", "preset", "seed"}) {
@@ -127,7 +114,7 @@ void check_written(const gs::SyntheticDataset& ds, const gs::DatasetWriterOption
       EXPECT_EQ(im.name, gs::frame_image_name(seq, k));
       EXPECT_LT((im.centre() - f.pose.centre).norm(), 1e-9);
       for (int i = 0; i < 4; ++i) EXPECT_EQ(im.q[i], f.pose.q[i]);
-      const auto size = sfm::read_image_size(d.images_path() / im.name);
+      const auto size = datasets::read_image_size(d.images_path() / im.name);
       ASSERT_TRUE(size.has_value()) << im.name;
       EXPECT_EQ(size->first, static_cast<std::uint64_t>(cam.width));
       EXPECT_EQ(size->second, static_cast<std::uint64_t>(cam.height));
@@ -287,7 +274,7 @@ TEST(SyntheticDatasetWriter, RefusesATakenFolderBeforeRenderingAndOverwriteClean
   EXPECT_FALSE(fs::exists(dir / "images" / "test_0"));
   std::size_t pngs = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir / "images")) pngs += e.path().extension() == ".png";
-  const sfm::Dataset d = sfm::read_dataset(dir);
+  const datasets::Dataset d = datasets::read_dataset(dir);
   EXPECT_EQ(d.test.size(), 0u);
   EXPECT_EQ(pngs, d.scene.images.size() + 1);  // + keep.png
   EXPECT_EQ(d.scene.images.count(1), 1u);
@@ -356,7 +343,7 @@ TEST(SyntheticDatasetWriter, ObservationsSitOnTheImageCornersInColmapsPixelConve
   gs::DatasetWriterOptions wo;
   wo.render.nuisances = gs::Nuisances::none();
   gs::write_synthetic_dataset(tmp.path() / "ds", ds, wo);
-  const sfm::Dataset d = sfm::read_dataset(tmp.path() / "ds");
+  const datasets::Dataset d = datasets::read_dataset(tmp.path() / "ds");
 
   double sum = 0, sum_other = 0, worst = 0;
   Eigen::Vector2d bias = Eigen::Vector2d::Zero();

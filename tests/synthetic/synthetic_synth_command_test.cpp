@@ -17,33 +17,20 @@
 
 #include <gtest/gtest.h>
 
-#include "geomloss/sfm/dataset.h"
+#include "geomloss/datasets/dataset.h"
+#include "geomloss/testing/files.h"
 
 #ifndef GEOMLOSS_BINARY
 #error "GEOMLOSS_BINARY must name the geomloss executable"
 #endif
 
 namespace sfm = geomloss::sfm;
+namespace datasets = geomloss::datasets;
 namespace fs = std::filesystem;
 
 namespace {
 
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag) {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("geomloss_synthcli_" + tag + "_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
+using geomloss::testing::TempDir;
 
 std::string read_bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -128,8 +115,8 @@ TEST(SynthCommand, InspectReadsTheModel) {
   EXPECT_EQ(r.err.find('\r'), std::string::npos);
   EXPECT_NE(r.out.find("images 15 (train 10, test 5)"), std::string::npos) << r.out;
 
-  const sfm::DatasetMetadata m = sfm::read_dataset_metadata(dir / "metadata.json");
-  EXPECT_EQ(m.source_format, "synthetic");
+  const datasets::DatasetMetadata m = datasets::read_dataset_metadata(dir / "metadata.json");
+  EXPECT_EQ(m.source_format, geomloss::datasets::SourceFormat::kSynthetic);
   EXPECT_EQ(m.units, "metres");
   EXPECT_EQ(m.notes.at("preset"), "street");
   EXPECT_EQ(m.notes.at("seed"), "2");
@@ -166,7 +153,7 @@ TEST(SynthCommand, InspectReadsTheModel) {
           tmp.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("images 15 (train 15, test 0)"), std::string::npos) << r.out;
-  EXPECT_EQ(fs::path(sfm::read_dataset(tmp.path() / "imported").metadata.images_dir),
+  EXPECT_EQ(fs::path(datasets::read_dataset(tmp.path() / "imported").metadata.images_dir),
             fs::absolute(dir / "images").lexically_normal());
 
   // A taken folder is refused with one error line; --overwrite replaces it.
@@ -186,7 +173,7 @@ TEST(SynthCommand, RoomWithoutNuisancesAndBadOptions) {
                      "' --train 6 --test 0 --width 40 --height 30 --texel-scale 0.3 --no-nuisances --quiet",
                  tmp.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const sfm::Dataset d = sfm::read_dataset(dir);
+  const datasets::Dataset d = datasets::read_dataset(dir);
   EXPECT_EQ(d.train.size(), 6u);
   EXPECT_EQ(d.test.size(), 0u);
   EXPECT_EQ(d.metadata.notes.at("nuisances"), "none");
@@ -201,7 +188,7 @@ TEST(SynthCommand, RoomWithoutNuisancesAndBadOptions) {
               (tmp.path() / "y").string() + "'",
           tmp.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(sfm::read_dataset_metadata(tmp.path() / "y" / "metadata.json").notes.at("nuisances"),
+  EXPECT_EQ(datasets::read_dataset_metadata(tmp.path() / "y" / "metadata.json").notes.at("nuisances"),
             "lighting, motion blur");
 }
 

@@ -1,24 +1,23 @@
 # Tests of trainers/: the data pipeline, the networks, the training loop and `geomloss train`.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 
 geomloss_add_test(trainers_data_test SOURCES data_pipeline_test.cpp
-                  LIBS geomloss_trainers geomloss_synthetic opencv_core opencv_imgproc opencv_imgcodecs LABELS torch)
+                  LIBS geomloss::test_support geomloss::trainers geomloss::synthetic opencv_core opencv_imgproc opencv_imgcodecs LABELS torch)
 target_include_directories(trainers_data_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # The heap policy of training (trainers/memory.h), read off glibc's counters.
-geomloss_add_test(trainers_memory_test SOURCES memory_test.cpp LIBS geomloss_trainers LABELS torch)
+geomloss_add_test(trainers_memory_test SOURCES memory_test.cpp LIBS geomloss::test_support geomloss::trainers LABELS torch)
 
 # PoseNet's backbones; the torchvision comparison runs /usr/bin/python3 with python3-torchvision.
-geomloss_add_test(trainers_posenet_test SOURCES posenet_test.cpp LIBS geomloss_trainers LABELS torch)
+geomloss_add_test(trainers_posenet_test SOURCES posenet_test.cpp LIBS geomloss::test_support geomloss::trainers LABELS torch)
 target_compile_definitions(trainers_posenet_test PRIVATE
   GEOMLOSS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Training runs on a small synthetic street (a minute or two on two cores).
 geomloss_add_test(trainers_training_test SOURCES training_test.cpp
-                  LIBS geomloss_trainers geomloss_synthetic LABELS slow SERIAL)
+                  LIBS geomloss::test_support geomloss::trainers geomloss::synthetic LABELS slow SERIAL)
 
 # `geomloss train` as a user runs it.
 geomloss_add_test(trainers_train_cli_test SOURCES train_cli_test.cpp
-                  LIBS geomloss_trainers geomloss_synthetic LABELS torch)
+                  LIBS geomloss::test_support geomloss::trainers geomloss::synthetic LABELS torch)
 target_compile_definitions(trainers_train_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(trainers_train_cli_test geomloss)

@@ -1,4 +1,4 @@
-// The data pipeline (trainers/data.h) against hand-computed resizes, crops and scalings, and
+// The data pipeline (trainers/image_preparation.h, samples.h, batch_loader.h) against hand-computed resizes, crops and scalings, and
 // the crop intrinsics against where a projected point really lands in the cropped pixels.
 #include <cmath>
 #include <set>
@@ -8,7 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "geomloss/sfm/colmap_io.h"
-#include "geomloss/trainers/data.h"
+#include "geomloss/trainers/batch_loader.h"
+#include "geomloss/trainers/image_preparation.h"
 #include "trainer_test_support.h"
 
 namespace geomloss::trainers {
@@ -146,10 +147,10 @@ struct SpotDataset {
     p.xyz = point;
     p.track = {{1, 0}, {2, 0}};
     scene.points3D[1] = p;
-    sfm::DatasetMetadata md;
-    md.source_format = "colmap";
+    datasets::DatasetMetadata md;
+    md.source_format = geomloss::datasets::SourceFormat::kColmap;
     md.units = "metres";
-    sfm::write_dataset(dir, scene, {"spot0.png", "spot1.png"}, {}, md);
+    datasets::write_dataset(dir, scene, {"spot0.png", "spot1.png"}, {}, md);
   }
 };
 
@@ -173,7 +174,7 @@ TEST(Loader, CropIntrinsicsPutTheProjectedPointOnItsPixel) {
   TempDir tmp("trainers_spot");
   SpotDataset spot;
   spot.write(tmp.path());
-  const sfm::Dataset ds = sfm::read_dataset(tmp.path());
+  const datasets::Dataset ds = datasets::read_dataset(tmp.path());
   SampleOptions so;
   so.with_points = true;
   auto samples = make_samples(ds, "train", so);
@@ -213,7 +214,7 @@ TEST(Loader, LabelsAreCentredAndOnTheUpperHemisphere) {
   TempDir tmp("trainers_labels");
   SpotDataset spot;
   spot.write(tmp.path());
-  const sfm::Dataset ds = sfm::read_dataset(tmp.path());
+  const datasets::Dataset ds = datasets::read_dataset(tmp.path());
   const auto samples = make_samples(ds, "train");
   ASSERT_EQ(samples.size(), 2u);
   // frame_offset is the mean training centre: (0.125, 0.05, -0.15).
@@ -259,7 +260,7 @@ TEST(Loader, TrainingOrderIsSeededEpochPermutations) {
 TEST(Loader, BatchesDoNotDependOnWorkersOrOrderOfRequests) {
   TempDir tmp("trainers_street");
   testing::write_small_street(tmp.path(), 12, 4, 64, 48);
-  const sfm::Dataset ds = sfm::read_dataset(tmp.path());
+  const datasets::Dataset ds = datasets::read_dataset(tmp.path());
   SampleOptions so;
   so.with_points = true;
   const auto samples = make_samples(ds, "train", so);
@@ -290,7 +291,7 @@ TEST(Loader, MissingImageIsAnErrorNamingTheFile) {
   SpotDataset spot;
   spot.write(tmp.path());
   std::filesystem::remove(tmp.path() / "images" / "spot1.png");
-  const sfm::Dataset ds = sfm::read_dataset(tmp.path());
+  const datasets::Dataset ds = datasets::read_dataset(tmp.path());
   LoaderOptions lo;
   lo.batch = 2;
   lo.resize = 96;

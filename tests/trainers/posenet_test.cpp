@@ -8,13 +8,13 @@
 #include <gtest/gtest.h>
 #include <torch/script.h>
 
-#include "../sfm_io/sfm_test_support.h"
+#include "geomloss/testing/scenes.h"
 #include "geomloss/trainers/posenet.h"
 
 namespace geomloss::trainers {
 namespace {
 
-using geomloss::sfm::testing::TempDir;
+using geomloss::testing::TempDir;
 
 std::int64_t count_parameters(torch::nn::Module& m) {
   std::int64_t n = 0;

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "trainer_test_support.h"
-#include "../command_test_support.h"
+#include "geomloss/testing/command.h"
 
 namespace geomloss::trainers {
 namespace {

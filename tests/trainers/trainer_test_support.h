@@ -3,13 +3,13 @@
 
 #include <filesystem>
 
-#include "../sfm_io/sfm_test_support.h"
+#include "geomloss/testing/scenes.h"
 #include "geomloss/synthetic/dataset_writer.h"
 #include "geomloss/synthetic/presets.h"
 
 namespace geomloss::trainers::testing {
 
-using geomloss::sfm::testing::TempDir;
+using geomloss::testing::TempDir;
 
 // A street scene of `train` + `test` clean (no nuisance) renders of width x height.
 inline void write_small_street(const std::filesystem::path& dir, int train = 64, int test = 16, int width = 96,

@@ -80,7 +80,7 @@ TempDir* Training::dir_ = nullptr;
 TEST_F(Training, BetaLossFallsByAClearFactor) {
   const TrainSettings s = settings("beta", LossKind::kBeta, 100);
   const TrainResult r = train(s);
-  EXPECT_EQ(r.status, "finished");
+  EXPECT_EQ(r.status, RunStatus::kFinished);
   const auto log = read_log(s.out);
   ASSERT_EQ(log.size(), 20u);
   for (const char* key : {"iteration", "loss", "loss_x", "loss_q", "lr", "images_per_s"}) {
@@ -122,7 +122,7 @@ TEST_F(Training, ReprojectionFineTuningFromSigmaFalls) {
   s.init = sigma_run().string();
   s.lr = 1e-4;
   const TrainResult r = train(s);
-  EXPECT_EQ(r.status, "finished") << (r.stages.empty() ? "" : r.stages[0].message);
+  EXPECT_EQ(r.status, RunStatus::kFinished) << (r.stages.empty() ? "" : r.stages[0].message);
   const auto log = read_log(s.out);
   ASSERT_EQ(log.size(), 12u);
   EXPECT_TRUE(log.back().contains("loss_reprojection"));
@@ -136,7 +136,7 @@ TEST_F(Training, ReprojectionFromScratchIsRecordedAsNotConverged) {
   const TrainResult r = train(s);
   std::string log_text;
   for (const auto& e : read_log(s.out)) log_text += e.dump() + "\n";
-  EXPECT_EQ(r.status, "not_converged") << log_text;
+  EXPECT_EQ(r.status, RunStatus::kNotConverged) << log_text;
   const auto summary = nlohmann::json::parse(std::ifstream(s.out / "summary.json"));
   EXPECT_EQ(summary["status"], "not_converged");
   EXPECT_THAT(summary["stages"][0]["message"].get<std::string>(),
@@ -174,7 +174,7 @@ TEST_F(Training, ResumeGivesTheSameWeightsAsAnUninterruptedRun) {
     part.out = data().parent_path() / ("part_" + tag);
     TrainHooks stop;
     stop.stop_after = 8;  // killed 2 steps after the checkpoint at 6: those 2 are lost
-    EXPECT_EQ(train(part, false, stop).status, "stopped");
+    EXPECT_EQ(train(part, false, stop).status, RunStatus::kStopped);
     EXPECT_FALSE(std::filesystem::exists(part.out / "checkpoints" / "final.pt"));
     TrainSettings again;
     again.out = part.out;
@@ -209,7 +209,7 @@ TEST_F(Training, NanStopsTheRunAndKeepsTheLastGoodCheckpoint) {
   TrainHooks hooks;
   hooks.poison_iteration = 15;
   const TrainResult r = train(s, false, hooks);
-  EXPECT_EQ(r.status, "diverged");
+  EXPECT_EQ(r.status, RunStatus::kDiverged);
   ASSERT_EQ(r.stages.size(), 1u);
   EXPECT_THAT(r.stages[0].message, ::testing::HasSubstr("iteration 15"));
   EXPECT_FALSE(std::filesystem::exists(s.out / "checkpoints" / "final.pt"));
@@ -221,7 +221,7 @@ TEST_F(Training, NanStopsTheRunAndKeepsTheLastGoodCheckpoint) {
 
 TEST_F(Training, PredictionsAreUnitQuaternionsForEveryTestImage) {
   LoadedRun run = load_run(sigma_run());
-  const sfm::Dataset ds = sfm::read_dataset(data());
+  const datasets::Dataset ds = datasets::read_dataset(data());
   PredictOptions po;
   po.batch = 4;
   const auto preds = predict(run, ds, po);

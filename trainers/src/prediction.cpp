@@ -7,7 +7,8 @@
 #include <torch/utils.h>
 
 #include "geomloss/trainers/checkpoint.h"
-#include "geomloss/trainers/data.h"
+#include "geomloss/trainers/batch_loader.h"
+#include "geomloss/trainers/image_preparation.h"
 #include "geomloss/trainers/memory.h"
 
 namespace geomloss::trainers {
@@ -29,7 +30,7 @@ LoadedRun load_run(const std::filesystem::path& run_or_checkpoint, const std::st
   return run;
 }
 
-std::vector<Prediction> predict(LoadedRun& run, const sfm::Dataset& dataset, const PredictOptions& options) {
+std::vector<Prediction> predict(LoadedRun& run, const datasets::Dataset& dataset, const PredictOptions& options) {
   auto samples = make_samples(dataset, options.split);
   LoaderOptions lo;
   lo.batch = std::max(1, options.batch);

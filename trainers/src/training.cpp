@@ -14,11 +14,12 @@
 #include <torch/utils.h>
 
 #include "geomloss/norms.h"
-#include "geomloss/sfm/dataset.h"
+#include "geomloss/datasets/dataset.h"
 #include "geomloss/torch/homoscedastic_weighting.h"
 #include "geomloss/torch/ops.h"
 #include "geomloss/trainers/checkpoint.h"
-#include "geomloss/trainers/data.h"
+#include "geomloss/trainers/batch_loader.h"
+#include "geomloss/trainers/image_preparation.h"
 #include "geomloss/trainers/memory.h"
 #include "geomloss/trainers/posenet.h"
 #include "run_files.h"
@@ -39,6 +40,24 @@ std::string loss_name(LossKind loss) {
     case LossKind::kReprojection: return "reprojection";
   }
   return "unknown";
+}
+
+std::string status_name(RunStatus status) {
+  switch (status) {
+    case RunStatus::kFinished: return "finished";
+    case RunStatus::kNotConverged: return "not_converged";
+    case RunStatus::kDiverged: return "diverged";
+    case RunStatus::kStopped: return "stopped";
+  }
+  return "unknown";
+}
+
+RunStatus parse_status(const std::string& name) {
+  for (RunStatus s : {RunStatus::kFinished, RunStatus::kNotConverged, RunStatus::kDiverged, RunStatus::kStopped}) {
+    if (status_name(s) == name) return s;
+  }
+  throw std::invalid_argument("unknown run status '" + name +
+                              "' (expected finished, not_converged, diverged or stopped)");
 }
 
 nlohmann::json TrainSettings::to_json() const {
@@ -112,6 +131,18 @@ TrainSettings read_run_settings(const std::filesystem::path& run_dir) {
     return TrainSettings::from_json(detail::read_json_file(file));
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(file.string() + ": not the settings of a geomloss run (" + e.what() + ")");
+  }
+}
+
+std::optional<RunStatus> read_run_status(const std::filesystem::path& run_dir) {
+  std::ifstream in(run_dir / "summary.json");
+  if (!in) return std::nullopt;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.is_object() || !j.contains("status") || !j["status"].is_string()) return std::nullopt;
+  try {
+    return parse_status(j["status"].get<std::string>());
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
   }
 }
 
@@ -224,156 +255,231 @@ std::string convergence_problem(const std::vector<nlohmann::json>& log, bool fro
   return why.str();
 }
 
-}  // namespace
-
-TrainResult train(TrainSettings settings, bool resume, const TrainHooks& hooks) {
-  auto note = [&](const std::string& m) {
-    if (hooks.message) hooks.message(m);
-  };
-  const auto run_dir = settings.out;
-  if (resume) {
-    TrainSettings stored = read_run_settings(run_dir);
-    if (settings.iterations > 0 || settings.epochs > 0) {
-      stored.iterations = settings.iterations;
-      stored.epochs = settings.epochs;
+// The settings a run trains with: the given ones for a new run; for a resume, the stored
+// ones with the new budget, threads, workers and device.
+TrainSettings effective_settings(const TrainSettings& given, bool resume) {
+  const auto& run_dir = given.out;
+  if (!resume) {
+    if (std::filesystem::exists(run_dir / "settings.json")) {
+      throw std::runtime_error(run_dir.string() + " already holds a run (settings.json): pass --resume to "
+                               "continue it, or choose another --out");
     }
-    stored.threads = settings.threads;
-    stored.workers = settings.workers;
-    stored.device = settings.device;
-    stored.out = run_dir;
-    settings = stored;
-  } else if (std::filesystem::exists(run_dir / "settings.json")) {
-    throw std::runtime_error(run_dir.string() + " already holds a run (settings.json): pass --resume to "
-                             "continue it, or choose another --out");
+    return given;
   }
-  validate(settings);
-  retain_freed_memory();
-  torch::set_num_threads(settings.threads > 0 ? settings.threads
-                                              : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-  const torch::Device device = pick_device(settings.device);
-
-  const sfm::Dataset dataset = sfm::read_dataset(settings.data);
-  std::vector<LossKind> stages = settings.two_step ? std::vector<LossKind>{LossKind::kSigma, LossKind::kReprojection}
-                                                   : std::vector<LossKind>{settings.loss};
-  const bool need_points = std::find(stages.begin(), stages.end(), LossKind::kReprojection) != stages.end();
-  SampleOptions sample_options;
-  sample_options.with_points = need_points;
-  sample_options.max_points_per_image = settings.points_per_image;
-  sample_options.seed = settings.seed;
-  auto samples = make_samples(dataset, "train", sample_options);
-  if (static_cast<std::size_t>(settings.batch) > samples.size()) {
-    note("batch " + std::to_string(settings.batch) + " is more than the " + std::to_string(samples.size()) +
-         " training images: using batch " + std::to_string(samples.size()));
-    settings.batch = static_cast<int>(samples.size());
+  TrainSettings stored = read_run_settings(run_dir);
+  if (given.iterations > 0 || given.epochs > 0) {
+    stored.iterations = given.iterations;
+    stored.epochs = given.epochs;
   }
-  LoaderOptions lo;
-  lo.batch = settings.batch;
-  lo.resize = settings.resize;
-  lo.crop = settings.crop;
-  lo.random_crop = true;
-  lo.shuffle = true;
-  lo.seed = settings.seed;
-  lo.workers = settings.workers;
-  lo.cache_mib = settings.cache_mib;
-  lo.identity_intrinsics = settings.identity_intrinsics;
-  BatchLoader loader(std::move(samples), lo);
-  const std::int64_t per_epoch = loader.batches_per_epoch();
-  const std::int64_t stage_iterations =
-      settings.iterations > 0 ? settings.iterations
-                              : std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(settings.epochs * per_epoch)));
-  const std::int64_t total_iterations = stage_iterations * static_cast<std::int64_t>(stages.size());
+  stored.threads = given.threads;
+  stored.workers = given.workers;
+  stored.device = given.device;
+  stored.out = run_dir;
+  return stored;
+}
 
-  torch::manual_seed(settings.seed);
-  PoseNet model(parse_backbone(settings.backbone));
-  torch_ops::HomoscedasticWeighting weighting(
-      torch_ops::HomoscedasticWeightingOptions{settings.s_x_init, settings.s_q_init, settings.norm});
-  const auto checkpoints = run_dir / "checkpoints";
-  const auto latest = checkpoints / "latest.pt";
-  const std::string settings_json = settings.to_json().dump();
-
-  std::int64_t start_iteration = 0;
-  std::size_t start_stage = 0;
-  if (resume) {
-    if (!std::filesystem::exists(latest)) {
-      throw std::runtime_error(latest.string() + ": no checkpoint to resume from");
+// One run of train(): everything set up before the first step, then the stages.
+class TrainingRun {
+ public:
+  TrainingRun(TrainSettings settings, bool resume, const TrainHooks& hooks)
+      : settings_(std::move(settings)), resume_(resume), hooks_(hooks), run_dir_(settings_.out),
+        checkpoints_(run_dir_ / "checkpoints"), latest_(checkpoints_ / "latest.pt") {
+    validate(settings_);
+    retain_freed_memory();
+    torch::set_num_threads(settings_.threads > 0 ? settings_.threads
+                                                 : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    device_ = pick_device(settings_.device);
+    stages_ = settings_.two_step ? std::vector<LossKind>{LossKind::kSigma, LossKind::kReprojection}
+                                 : std::vector<LossKind>{settings_.loss};
+    make_loader();
+    torch::manual_seed(settings_.seed);
+    model_ = PoseNet(parse_backbone(settings_.backbone));
+    weighting_ = torch_ops::HomoscedasticWeighting(
+        torch_ops::HomoscedasticWeightingOptions{settings_.s_x_init, settings_.s_q_init, settings_.norm});
+    settings_json_ = settings_.to_json().dump();
+    if (resume_) {
+      locate_resume_point();
+    } else {
+      std::filesystem::create_directories(checkpoints_);
+      initialise_weights();
+      detail::write_json_file(run_dir_ / "settings.json", settings_.to_json());
     }
-    const CheckpointState st = load_checkpoint(latest, *model, nullptr, true);
-    start_iteration = st.iteration;
-    start_stage = static_cast<std::size_t>(st.stage);
-    if (start_iteration >= stage_iterations * static_cast<std::int64_t>(start_stage + 1)) ++start_stage;
-    note("resuming " + run_dir.string() + " at iteration " + std::to_string(start_iteration));
-  } else {
-    std::filesystem::create_directories(checkpoints);
-    if (!settings.pretrained.empty()) {
+    model_->place(device_);
+    log_ = std::make_unique<detail::JsonlLog>(run_dir_ / "log.jsonl", resume_ ? start_iteration_ : -1);
+  }
+
+  TrainResult run() {
+    TrainResult result;
+    if (hooks_.started) hooks_.started(start_iteration_, total_iterations_);
+    const auto run_start = Clock::now();
+    for (std::size_t si = start_stage_; si < stages_.size(); ++si) {
+      bool stopped = false;
+      const StageResult stage = run_stage(si, &stopped);
+      if (stopped) {
+        result.status = RunStatus::kStopped;
+        return result;
+      }
+      result.stages.push_back(stage);
+      result.status = stage.status;
+      if (stage.status == RunStatus::kDiverged) break;
+    }
+    result.seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
+    if (result.status != RunStatus::kDiverged) {
+      result.final_checkpoint = checkpoints_ / "final.pt";
+      std::filesystem::copy_file(latest_, result.final_checkpoint, std::filesystem::copy_options::overwrite_existing);
+    }
+    write_summary(result);
+    return result;
+  }
+
+ private:
+  void note(const std::string& m) const {
+    if (hooks_.message) hooks_.message(m);
+  }
+
+  void make_loader() {
+    const datasets::Dataset dataset = datasets::read_dataset(settings_.data);
+    SampleOptions sample_options;
+    sample_options.with_points = std::find(stages_.begin(), stages_.end(), LossKind::kReprojection) != stages_.end();
+    sample_options.max_points_per_image = settings_.points_per_image;
+    sample_options.seed = settings_.seed;
+    auto samples = make_samples(dataset, "train", sample_options);
+    if (static_cast<std::size_t>(settings_.batch) > samples.size()) {
+      note("batch " + std::to_string(settings_.batch) + " is more than the " + std::to_string(samples.size()) +
+           " training images: using batch " + std::to_string(samples.size()));
+      settings_.batch = static_cast<int>(samples.size());
+    }
+    LoaderOptions lo;
+    lo.batch = settings_.batch;
+    lo.resize = settings_.resize;
+    lo.crop = settings_.crop;
+    lo.random_crop = true;
+    lo.shuffle = true;
+    lo.seed = settings_.seed;
+    lo.workers = settings_.workers;
+    lo.cache_mib = settings_.cache_mib;
+    lo.identity_intrinsics = settings_.identity_intrinsics;
+    loader_ = std::make_unique<BatchLoader>(std::move(samples), lo);
+    per_epoch_ = loader_->batches_per_epoch();
+    stage_iterations_ = settings_.iterations > 0
+                            ? settings_.iterations
+                            : std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(settings_.epochs * per_epoch_)));
+    total_iterations_ = stage_iterations_ * static_cast<std::int64_t>(stages_.size());
+  }
+
+  // Where a resumed run continues: the latest checkpoint's iteration and stage.
+  void locate_resume_point() {
+    if (!std::filesystem::exists(latest_)) throw std::runtime_error(latest_.string() + ": no checkpoint to resume from");
+    const CheckpointState st = load_checkpoint(latest_, *model_, nullptr, true);
+    start_iteration_ = st.iteration;
+    start_stage_ = static_cast<std::size_t>(st.stage);
+    if (start_iteration_ >= stage_iterations_ * static_cast<std::int64_t>(start_stage_ + 1)) ++start_stage_;
+    note("resuming " + run_dir_.string() + " at iteration " + std::to_string(start_iteration_));
+  }
+
+  // A new run's starting weights: --pretrained backbone weights, then --init's network.
+  void initialise_weights() {
+    if (!settings_.pretrained.empty()) {
       std::size_t ignored = 0;
-      const auto n = load_pretrained_backbone(*model, settings.pretrained, &ignored);
-      note("loaded " + std::to_string(n) + " backbone tensors from " + settings.pretrained + " (" +
+      const auto n = load_pretrained_backbone(*model_, settings_.pretrained, &ignored);
+      note("loaded " + std::to_string(n) + " backbone tensors from " + settings_.pretrained + " (" +
            std::to_string(ignored) + " other entries ignored)");
     }
-    if (!settings.init.empty()) {
-      const auto file = resolve_checkpoint(settings.init);
-      const auto init_settings = TrainSettings::from_json(nlohmann::json::parse(checkpoint_settings(file)));
-      if (init_settings.backbone != settings.backbone) {
-        throw std::runtime_error("--init " + file.string() + " is a " + init_settings.backbone + " network, not " +
-                                 settings.backbone);
-      }
-      const CheckpointState st = load_checkpoint(file, *model, nullptr, false);
-      torch::NoGradGuard no_grad;
-      weighting->s_x.fill_(st.s_x);
-      weighting->s_q.fill_(st.s_q);
-      note("initialised from " + file.string() + " (iteration " + std::to_string(st.iteration) + ")");
+    if (settings_.init.empty()) return;
+    const auto file = resolve_checkpoint(settings_.init);
+    const auto init_settings = TrainSettings::from_json(nlohmann::json::parse(checkpoint_settings(file)));
+    if (init_settings.backbone != settings_.backbone) {
+      throw std::runtime_error("--init " + file.string() + " is a " + init_settings.backbone + " network, not " +
+                               settings_.backbone);
     }
-    detail::write_json_file(run_dir / "settings.json", settings.to_json());
+    const CheckpointState st = load_checkpoint(file, *model_, nullptr, false);
+    torch::NoGradGuard no_grad;
+    weighting_->s_x.fill_(st.s_x);
+    weighting_->s_q.fill_(st.s_q);
+    note("initialised from " + file.string() + " (iteration " + std::to_string(st.iteration) + ")");
   }
-  model->place(device);
-  detail::JsonlLog log(run_dir / "log.jsonl", resume ? start_iteration : -1);
 
-  TrainResult result;
-  if (hooks.started) hooks.started(start_iteration, total_iterations);
-  const auto run_start = Clock::now();
-  std::int64_t done_here = 0;
-  for (std::size_t si = start_stage; si < stages.size(); ++si) {
-    const LossKind loss = stages[si];
-    const std::int64_t stage_begin = stage_iterations * static_cast<std::int64_t>(si);
-    const std::int64_t stage_end = stage_begin + stage_iterations;
-    std::vector<torch::Tensor> params = model->parameters();
-    if (loss == LossKind::kSigma) {
-      params.push_back(weighting->s_x);
-      params.push_back(weighting->s_q);
+  // The log line of the steps since the last one.
+  nlohmann::json log_entry(LossKind loss, std::int64_t finished, const Window& window, std::int64_t batch_size) const {
+    const double secs = std::chrono::duration<double>(Clock::now() - window.start).count();
+    const double n = static_cast<double>(window.steps);
+    nlohmann::json e = {{"iteration", finished},
+                        {"loss", window.loss / n},
+                        {"loss_x", window.loss_x / n},
+                        {"loss_q", window.loss_q / n},
+                        {"lr", settings_.lr},
+                        {"images_per_s", secs > 0 ? n * batch_size / secs : 0.0}};
+    if (loss == LossKind::kReprojection) {
+      e["loss_reprojection"] = window.loss_reprojection / n;
+      e["points_used"] = window.points_used / n;
     }
-    torch::optim::Adam optimizer(params, torch::optim::AdamOptions(settings.lr));
+    if (loss == LossKind::kSigma) {
+      e["s_x"] = weighting_->s_x.item<double>();
+      e["s_q"] = weighting_->s_q.item<double>();
+    }
+    if (settings_.two_step) e["stage"] = loss_name(loss);
+    return e;
+  }
+
+  void report_progress(LossKind loss, std::int64_t finished, const nlohmann::json& e, std::int64_t batch_size) const {
+    if (!hooks_.progress) return;
+    TrainProgress p;
+    p.stage = loss_name(loss);
+    p.iteration = finished;
+    p.total = total_iterations_;
+    p.loss = e["loss"].get<double>();
+    p.has_s = loss == LossKind::kSigma;
+    p.s_x = weighting_->s_x.item<double>();
+    p.s_q = weighting_->s_q.item<double>();
+    p.images_per_s = e["images_per_s"].get<double>();
+    const double rate = p.images_per_s / batch_size;  // iterations per second
+    p.eta_s = rate > 0 ? (total_iterations_ - finished) / rate : 0.0;
+    hooks_.progress(p);
+  }
+
+  // Stage si from its first (or resumed) iteration to its last. *stopped: hooks_.stop_after
+  // ended the process's share of steps (the result is then not recorded).
+  StageResult run_stage(std::size_t si, bool* stopped) {
+    const LossKind loss = stages_[si];
+    const std::int64_t stage_begin = stage_iterations_ * static_cast<std::int64_t>(si);
+    const std::int64_t stage_end = stage_begin + stage_iterations_;
+    std::vector<torch::Tensor> params = model_->parameters();
+    if (loss == LossKind::kSigma) {
+      params.push_back(weighting_->s_x);
+      params.push_back(weighting_->s_q);
+    }
+    torch::optim::Adam optimizer(params, torch::optim::AdamOptions(settings_.lr));
     std::int64_t it = stage_begin;
-    if (resume && si == start_stage && start_iteration > stage_begin) {
-      const CheckpointState st = load_checkpoint(latest, *model, &optimizer, true);
-      model->place(device);  // loading replaced the parameters' data, layout included
+    if (resume_ && si == start_stage_ && start_iteration_ > stage_begin) {
+      const CheckpointState st = load_checkpoint(latest_, *model_, &optimizer, true);
+      model_->place(device_);  // loading replaced the parameters' data, layout included
       torch::NoGradGuard no_grad;
-      weighting->s_x.fill_(st.s_x);
-      weighting->s_q.fill_(st.s_q);
+      weighting_->s_x.fill_(st.s_x);
+      weighting_->s_q.fill_(st.s_q);
       it = st.iteration;
     }
     auto save = [&](const std::filesystem::path& file, std::int64_t iteration) {
-      save_checkpoint(file, *model, &optimizer,
-                      {iteration, static_cast<std::int64_t>(si), settings_json, weighting->s_x.item<double>(),
-                       weighting->s_q.item<double>()});
+      save_checkpoint(file, *model_, &optimizer,
+                      {iteration, static_cast<std::int64_t>(si), settings_json_, weighting_->s_x.item<double>(),
+                       weighting_->s_q.item<double>()});
     };
     StageResult stage;
     stage.loss = loss_name(loss);
-    stage.status = "finished";
-    std::vector<nlohmann::json> stage_log = log.entries_of_stage(stage.loss, stage_begin);
-    const bool from_init = si > 0 || !settings.init.empty() || !settings.pretrained.empty();
+    std::vector<nlohmann::json> stage_log = log_->entries_of_stage(stage.loss, stage_begin);
+    const bool from_init = si > 0 || !settings_.init.empty() || !settings_.pretrained.empty();
     const auto stage_start = Clock::now();
     const std::int64_t stage_first = it;
     Window window;
-    model->train();
+    model_->train();
     for (; it < stage_end; ++it) {
-      const Batch b = loader.get(it);
-      const PoseOutput out = model->forward(b.images.to(device));
-      StepLosses l = stage_loss(loss, settings, out, b, weighting);
-      if (hooks.poison_iteration == it + 1) l.value = std::numeric_limits<double>::quiet_NaN();
+      const Batch b = loader_->get(it);
+      const PoseOutput out = model_->forward(b.images.to(device_));
+      StepLosses l = stage_loss(loss, settings_, out, b, weighting_);
+      if (hooks_.poison_iteration == it + 1) l.value = std::numeric_limits<double>::quiet_NaN();
       if (!std::isfinite(l.value)) {
-        stage.status = "diverged";
+        stage.status = RunStatus::kDiverged;
         stage.message = "the " + stage.loss + " loss became " + std::to_string(l.value) + " at iteration " +
-                        std::to_string(it + 1) + "; the last good checkpoint is " + latest.string();
+                        std::to_string(it + 1) + "; the last good checkpoint is " + latest_.string();
         note(stage.message);
         break;
       }
@@ -381,92 +487,80 @@ TrainResult train(TrainSettings settings, bool resume, const TrainHooks& hooks) 
       l.loss.backward();
       optimizer.step();
       window.add(l);
-      ++done_here;
+      ++done_here_;
       const std::int64_t finished = it + 1;
-      if (finished % settings.log_every == 0 || finished == stage_end) {
-        const double secs = std::chrono::duration<double>(Clock::now() - window.start).count();
-        const double n = static_cast<double>(window.steps);
-        nlohmann::json e = {{"iteration", finished},
-                            {"loss", window.loss / n},
-                            {"loss_x", window.loss_x / n},
-                            {"loss_q", window.loss_q / n},
-                            {"lr", settings.lr},
-                            {"images_per_s", secs > 0 ? n * b.images.size(0) / secs : 0.0}};
-        if (loss == LossKind::kReprojection) {
-          e["loss_reprojection"] = window.loss_reprojection / n;
-          e["points_used"] = window.points_used / n;
-        }
-        if (loss == LossKind::kSigma) {
-          e["s_x"] = weighting->s_x.item<double>();
-          e["s_q"] = weighting->s_q.item<double>();
-        }
-        if (settings.two_step) e["stage"] = stage.loss;
-        log.append(e);
+      if (finished % settings_.log_every == 0 || finished == stage_end) {
+        const nlohmann::json e = log_entry(loss, finished, window, b.images.size(0));
+        log_->append(e);
         stage_log.push_back(e);
-        if (hooks.progress) {
-          TrainProgress p;
-          p.stage = stage.loss;
-          p.iteration = finished;
-          p.total = total_iterations;
-          p.loss = e["loss"].get<double>();
-          p.has_s = loss == LossKind::kSigma;
-          p.s_x = weighting->s_x.item<double>();
-          p.s_q = weighting->s_q.item<double>();
-          p.images_per_s = e["images_per_s"].get<double>();
-          const double rate = p.images_per_s / b.images.size(0);  // iterations per second
-          p.eta_s = rate > 0 ? (total_iterations - finished) / rate : 0.0;
-          hooks.progress(p);
-        }
+        report_progress(loss, finished, e, b.images.size(0));
         window = Window{};
       }
-      if (finished % settings.checkpoint_every == 0 || finished == stage_end) save(latest, finished);
-      if (hooks.stop_after > 0 && done_here >= hooks.stop_after) {
-        result.status = "stopped";
-        return result;
+      if (finished % settings_.checkpoint_every == 0 || finished == stage_end) save(latest_, finished);
+      if (hooks_.stop_after > 0 && done_here_ >= hooks_.stop_after) {
+        *stopped = true;
+        return stage;
       }
     }
     stage.iterations = it - stage_begin;
     stage.seconds = std::chrono::duration<double>(Clock::now() - stage_start).count();
     const std::int64_t ran = it - stage_first;
-    stage.seconds_per_epoch = ran > 0 ? stage.seconds / (static_cast<double>(ran) / per_epoch) : 0.0;
+    stage.seconds_per_epoch = ran > 0 ? stage.seconds / (static_cast<double>(ran) / per_epoch_) : 0.0;
     if (!stage_log.empty()) stage.final = stage_log.back();
-    if (stage.status == "finished") {
+    if (stage.status == RunStatus::kFinished) {
       stage.message = convergence_problem(stage_log, from_init, loss == LossKind::kReprojection);
       if (!stage.message.empty()) {
-        stage.status = "not_converged";
+        stage.status = RunStatus::kNotConverged;
         note("the " + stage.loss + " stage did not converge: " + stage.message);
       }
-      if (settings.two_step && si + 1 < stages.size()) {
-        std::filesystem::copy_file(latest, checkpoints / ("stage" + std::to_string(si + 1) + "-" + stage.loss + ".pt"),
+      if (settings_.two_step && si + 1 < stages_.size()) {
+        std::filesystem::copy_file(latest_, checkpoints_ / ("stage" + std::to_string(si + 1) + "-" + stage.loss + ".pt"),
                                    std::filesystem::copy_options::overwrite_existing);
       }
     }
-    result.stages.push_back(stage);
-    result.status = stage.status;
-    if (stage.status == "diverged") break;
+    return stage;
   }
-  result.seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
-  if (result.status != "diverged") {
-    result.final_checkpoint = checkpoints / "final.pt";
-    std::filesystem::copy_file(latest, result.final_checkpoint, std::filesystem::copy_options::overwrite_existing);
+
+  void write_summary(const TrainResult& result) const {
+    nlohmann::json stages_json = nlohmann::json::array();
+    for (const auto& s : result.stages) {
+      stages_json.push_back({{"loss", s.loss}, {"status", status_name(s.status)}, {"message", s.message},
+                             {"iterations", s.iterations}, {"seconds", s.seconds},
+                             {"seconds_per_epoch", s.seconds_per_epoch}, {"final", s.final}});
+    }
+    nlohmann::json summary = {{"geomloss_run", 1},
+                              {"settings", settings_.to_json()},
+                              {"status", status_name(result.status)},
+                              {"final", result.stages.empty() ? nlohmann::json::object() : result.stages.back().final},
+                              {"seconds", result.seconds},
+                              {"batches_per_epoch", per_epoch_},
+                              {"train_images", loader_->samples().size()},
+                              {"stages", stages_json},
+                              {"final_checkpoint", result.final_checkpoint.string()}};
+    detail::write_json_file(run_dir_ / "summary.json", summary);
   }
-  nlohmann::json stages_json = nlohmann::json::array();
-  for (const auto& s : result.stages) {
-    stages_json.push_back({{"loss", s.loss}, {"status", s.status}, {"message", s.message},
-                           {"iterations", s.iterations}, {"seconds", s.seconds},
-                           {"seconds_per_epoch", s.seconds_per_epoch}, {"final", s.final}});
-  }
-  nlohmann::json summary = {{"geomloss_run", 1},
-                            {"settings", settings.to_json()},
-                            {"status", result.status},
-                            {"final", result.stages.empty() ? nlohmann::json::object() : result.stages.back().final},
-                            {"seconds", result.seconds},
-                            {"batches_per_epoch", per_epoch},
-                            {"train_images", loader.samples().size()},
-                            {"stages", stages_json},
-                            {"final_checkpoint", result.final_checkpoint.string()}};
-  detail::write_json_file(run_dir / "summary.json", summary);
-  return result;
+
+  TrainSettings settings_;
+  const bool resume_;
+  const TrainHooks& hooks_;
+  const std::filesystem::path run_dir_, checkpoints_, latest_;
+  torch::Device device_ = torch::kCPU;
+  std::vector<LossKind> stages_;
+  std::unique_ptr<BatchLoader> loader_;
+  std::int64_t per_epoch_ = 0, stage_iterations_ = 0, total_iterations_ = 0;
+  PoseNet model_{nullptr};
+  torch_ops::HomoscedasticWeighting weighting_{nullptr};
+  std::string settings_json_;
+  std::int64_t start_iteration_ = 0;
+  std::size_t start_stage_ = 0;
+  std::unique_ptr<detail::JsonlLog> log_;
+  std::int64_t done_here_ = 0;  // steps this process ran (hooks_.stop_after)
+};
+
+}  // namespace
+
+TrainResult train(TrainSettings settings, bool resume, const TrainHooks& hooks) {
+  return TrainingRun(effective_settings(settings, resume), resume, hooks).run();
 }
 
 }  // namespace geomloss::trainers

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -21,14 +22,23 @@ T quaternion_norm(const T q[4]) {
   return safe_sqrt(quaternion_squared_norm(q));
 }
 
+// True when q is a rotation that can be computed: |q|^2 (its value part) is positive and
+// finite. A zero quaternion, one with a NaN or infinite entry, or one so small or large that
+// |q|^2 underflows to 0 or overflows (R(q) divides by it) is not. Readers reject such q at
+// the file's offset; the Ceres costs return false for them.
+template <typename T>
+bool is_usable_quaternion(const T q[4]) {
+  const double n2 = static_cast<double>(value_of(quaternion_squared_norm(q)));
+  return n2 > 0 && n2 <= std::numeric_limits<double>::max();
+}
+
 // out = q / |q|. Throws std::invalid_argument when |q| is zero or not finite: a zero
 // quaternion is no rotation, and silently returning NaN would poison a whole batch.
 template <typename T>
 void quaternion_normalize(const T q[4], T out[4]) {
-  using std::isfinite;
   const T n = quaternion_norm(q);
   const auto nv = value_of(n);
-  if (!(nv > 0) || !isfinite(nv)) {
+  if (!is_usable_quaternion(q)) {
     throw std::invalid_argument("quaternion_normalize: quaternion norm is " + std::to_string(nv) +
                                 "; expected a finite, non-zero quaternion (w, x, y, z)");
   }

@@ -1,1 +1,1 @@
-geomloss_add_test(pose_costs_test SOURCES pose_costs_test.cpp LIBS geomloss_ceres LABELS ceres)
+geomloss_add_test(pose_costs_test SOURCES pose_costs_test.cpp LIBS geomloss::test_support geomloss::ceres LABELS ceres)

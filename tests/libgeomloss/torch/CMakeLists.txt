@@ -4,7 +4,7 @@
 #   ops_reference_test    values and gradients against the plain-tensor implementation
 #   ops_edge_cases_test   sign invariance, empty images, input checks and their messages
 foreach(unit ops_gradient ops_reference ops_edge_cases)
-  geomloss_add_test(torch_${unit}_test SOURCES ${unit}_test.cpp LIBS geomloss_torch
+  geomloss_add_test(torch_${unit}_test SOURCES ${unit}_test.cpp LIBS geomloss::test_support_torch geomloss::torch
                     LABELS torch)
 endforeach()
 
@@ -15,6 +15,6 @@ set(GEOMLOSS_TORCH_PYTHON /usr/bin/python3 CACHE FILEPATH
     "Python interpreter with torch for tests/libgeomloss/torch/test_ops_gradcheck.py")
 add_test(NAME torch_ops_python_gradcheck
          COMMAND ${GEOMLOSS_TORCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_ops_gradcheck.py
-                 $<TARGET_FILE:geomloss_torch>)
+                 $<TARGET_FILE:geomloss::torch>)
 set_tests_properties(torch_ops_python_gradcheck PROPERTIES SKIP_RETURN_CODE 77 LABELS torch
                      TIMEOUT 120)

@@ -1,5 +1,5 @@
 // Every geomloss LibTorch op against the same loss written with plain LibTorch tensor ops and
-// autograd (geomloss/torch/tensor_reference.h): values and autograd gradients agree to 1e-9
+// autograd (geomloss/testing/tensor_reference.h, tests/support): values and autograd gradients agree to 1e-9
 // in float64, for every norm; float32 agrees to float precision. Also the
 // HomoscedasticWeighting module.
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 
 #include "geomloss/torch/homoscedastic_weighting.h"
 #include "geomloss/torch/ops.h"
-#include "geomloss/torch/tensor_reference.h"
+#include "geomloss/testing/tensor_reference.h"
 #include "torch_test_support.h"
 
 namespace {

@@ -19,12 +19,40 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "geomloss/sfm/dataset.h"
+#include "geomloss/datasets/dataset.h"
 
 namespace geomloss::evaluation {
 
 inline constexpr int kEvalDirVersion = 1;
 
+// A method's answer for one image of a dataset split: the pose in the dataset's ORIGINAL
+// frame, or none (a failed query). write_eval_dir looks the image's label up in the dataset.
+struct Prediction {
+  std::string image;                 // image name as in the dataset
+  bool localized = true;             // false: no pose
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Vector4d q = Eigen::Vector4d(1, 0, 0, 0);  // w, x, y, z, world-to-camera
+  double inference_ms = 0;           // time for this image
+  // Extra named timing columns of per_image.csv (see PoseResult::extra_columns).
+  std::vector<std::pair<std::string, double>> extra_columns;
+};
+
+// What summary.json records about the method beside the numbers.
+struct EvalInfo {
+  std::string method;        // one of known_methods()
+  std::string method_label;  // e.g. "beta = 500"
+  std::string scene;         // dataset name for the tables
+  std::string split = "test";
+  bool converged = true;     // false for a training run recorded as not converged
+  nlohmann::json settings = nlohmann::json::object();  // the method's settings
+
+  nlohmann::json to_json() const;
+  // The info keys of a summary.json; FormatError naming `path` and the key when one is
+  // missing, of the wrong type, or names an unknown method.
+  static EvalInfo from_json(const nlohmann::json& summary, const std::string& path);
+};
+
+// A prediction beside its label: one row of per_image.csv.
 struct PoseResult {
   std::string image;                 // image name as in the dataset
   bool localized = true;             // false: no pose (a failed baseline query); errors are +inf
@@ -44,7 +72,7 @@ struct Threshold {
   double position_m;
   double rotation_deg;
 };
-// The five: (0.25, 2) (0.5, 5) (2, 5) (5, 10) (10, 10).
+// Five pairs from fine to coarse: (0.25, 2) (0.5, 5) (2, 5) (5, 10) (10, 10).
 std::vector<Threshold> default_thresholds();
 
 struct EvalSummary {
@@ -86,18 +114,20 @@ double json_number_or_inf(const nlohmann::json& object, const std::string& key,
 // The methods summary.json's "method" may name.
 const std::vector<std::string>& known_methods();
 
+// The predictions beside the dataset's labels (in its original frame), in the same order.
+// std::invalid_argument for an image not in the dataset or listed twice.
+std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,
+                                               const std::vector<Prediction>& predictions);
+
 // Writes EVAL_DIR/per_image.csv, EVAL_DIR/summary.json and EVAL_DIR/predicted_images.txt
-// (created if missing; existing files replaced). `info` is a JSON object merged into
-// summary.json: it must hold "method" (one of known_methods()), "method_label" (e.g.
-// "beta = 500"), "scene" (dataset name), "split", "converged" (bool; false for a training run
-// recorded as not converged) and "settings" (the run's settings object); it may hold more
-// keys but none of those the summary computes. Images in predicted_images.txt keep the
-// dataset's image and camera ids; failed images are left out of it (they have no pose).
-// Throws std::invalid_argument for bad info, an image not in the dataset or listed twice, a
-// localized result with a non-finite or zero quaternion, or mismatched extra columns;
-// std::runtime_error when a file cannot be written.
-void write_eval_dir(const std::filesystem::path& eval_dir, const sfm::Dataset& dataset,
-                    const std::vector<PoseResult>& results, const nlohmann::json& info,
+// (created if missing; existing files replaced) for predictions on a split of `dataset`; the
+// labels come from the dataset. summary.json holds the summary, images_per_s and the info.
+// Images in predicted_images.txt keep the dataset's image and camera ids; failed images are
+// left out of it (they have no pose). Throws std::invalid_argument for an unknown method, an
+// image not in the dataset or listed twice, a localized prediction with a non-finite or zero
+// quaternion, or mismatched extra columns; std::runtime_error when a file cannot be written.
+void write_eval_dir(const std::filesystem::path& eval_dir, const datasets::Dataset& dataset,
+                    const std::vector<Prediction>& predictions, const EvalInfo& info,
                     double images_per_s);
 
 // summary.json (+ per_image.csv) read back. Throws sfm::FormatError naming the file and the
@@ -105,7 +135,8 @@ void write_eval_dir(const std::filesystem::path& eval_dir, const sfm::Dataset& d
 // with the wrong number of fields, a number that does not parse, a partly empty prediction,
 // errors that disagree with the poses, or counts that disagree with summary.json.
 struct EvalRecord {
-  nlohmann::json summary;
+  nlohmann::json summary;  // the whole file
+  EvalInfo info;           // its info keys
   std::vector<PoseResult> results;
 };
 EvalRecord read_eval_dir(const std::filesystem::path& eval_dir);

@@ -11,7 +11,7 @@
 
 #include <Eigen/Core>
 
-#include "geomloss/sfm/dataset.h"
+#include "geomloss/datasets/dataset.h"
 #include "geomloss/trainers/posenet.h"
 #include "geomloss/trainers/training.h"
 
@@ -44,6 +44,6 @@ struct PredictOptions {
   std::function<void(std::size_t done, std::size_t total)> progress;
 };
 
-std::vector<Prediction> predict(LoadedRun& run, const sfm::Dataset& dataset, const PredictOptions& options = {});
+std::vector<Prediction> predict(LoadedRun& run, const datasets::Dataset& dataset, const PredictOptions& options = {});
 
 }  // namespace geomloss::trainers

@@ -56,6 +56,20 @@ struct TrainSettings {
   static TrainSettings from_json(const nlohmann::json& j);
 };
 
+// How a training stage (and a run: its last stage) ended. In summary.json as "finished",
+// "not_converged", "diverged" and "stopped".
+enum class RunStatus {
+  kFinished,      // ran its iterations and its loss fell
+  kNotConverged,  // ran its iterations but the loss did not fall (convergence_problem)
+  kDiverged,      // stopped at a NaN or infinite loss
+  kStopped,       // stopped early on request (tests: TrainHooks::stop_after)
+};
+std::string status_name(RunStatus status);
+// std::invalid_argument for any other text.
+RunStatus parse_status(const std::string& name);
+// True for a run whose network can be compared: it finished and converged.
+inline bool converged(RunStatus status) { return status == RunStatus::kFinished; }
+
 // One progress report (for the progress line).
 struct TrainProgress {
   std::string stage;       // "beta", "sigma" or "reprojection"
@@ -68,7 +82,7 @@ struct TrainProgress {
 
 struct StageResult {
   std::string loss;        // the stage's loss kind
-  std::string status;      // "finished", "not_converged", "diverged"
+  RunStatus status = RunStatus::kFinished;
   std::string message;     // why, for not_converged / diverged
   std::int64_t iterations = 0;
   double seconds = 0;
@@ -77,7 +91,7 @@ struct StageResult {
 };
 
 struct TrainResult {
-  std::string status;      // of the last stage
+  RunStatus status = RunStatus::kFinished;  // of the last stage
   std::vector<StageResult> stages;
   double seconds = 0;
   std::filesystem::path final_checkpoint;
@@ -104,5 +118,10 @@ TrainResult train(TrainSettings settings, bool resume = false, const TrainHooks&
 
 // Reads RUN_DIR/settings.json.
 TrainSettings read_run_settings(const std::filesystem::path& run_dir);
+
+// The status RUN_DIR/summary.json records; std::nullopt when the run has no readable summary
+// (still training, killed, or moved). FormatError-free: a summary that cannot be read counts as
+// none.
+std::optional<RunStatus> read_run_status(const std::filesystem::path& run_dir);
 
 }  // namespace geomloss::trainers

@@ -29,15 +29,6 @@ struct Observation2D3D {
   double point[3] = {0, 0, 0};
 };
 
-namespace detail {
-// A quaternion block the core can normalise: non-zero and finite (value part only).
-template <typename T>
-bool usable_quaternion(const T* q) {
-  const double n2 = static_cast<double>(value_of(quaternion_squared_norm(q)));
-  return n2 > 0 && std::isfinite(n2);
-}
-}  // namespace detail
-
 // Residual of a camera pose against one 2D-3D observation, in pixels:
 //   r = pi(centre, q, g) - (u, v)            (2 residuals)
 // Parameter blocks: centre[3], q[4] (layouts above).
@@ -58,7 +49,7 @@ class PoseObservationCost {
 
   template <typename T>
   bool operator()(const T* const centre, const T* const q, T* residual) const {
-    if (!detail::usable_quaternion(q)) return false;
+    if (!is_usable_quaternion(q)) return false;
     const WorldToCamera<T> pose = world_to_camera(centre, q);
     T uv[2];
     if (!project_point(pose, K_, observation_.point, min_depth_, uv)) return false;
@@ -102,7 +93,7 @@ class ReprojectionBetweenPosesCost {
   template <typename T>
   bool operator()(const T* const centre_a, const T* const q_a, const T* const centre_b,
                   const T* const q_b, T* residual) const {
-    if (!detail::usable_quaternion(q_a) || !detail::usable_quaternion(q_b)) return false;
+    if (!is_usable_quaternion(q_a) || !is_usable_quaternion(q_b)) return false;
     const WorldToCamera<T> pose_a = world_to_camera(centre_a, q_a);
     const WorldToCamera<T> pose_b = world_to_camera(centre_b, q_b);
     if (!reprojection_residual(pose_a, pose_b, K_, bounds_, point_, options_, residual)) {

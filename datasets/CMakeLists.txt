@@ -1,0 +1,13 @@
+# The dataset directory and everything that makes one from a model or a distributed dataset:
+# the importers (COLMAP, NVM, Bundler, Cambridge Landmarks, 7-Scenes), per-image visibility
+# and image decoding. The only module under the trainers that links OpenCV (image files).
+geomloss_add_library(datasets STATIC
+  SOURCES
+    src/dataset.cpp
+    src/visibility.cpp
+    src/cambridge.cpp
+    src/seven_scenes.cpp
+    src/importers.cpp
+  PUBLIC geomloss::sfm Eigen3::Eigen
+  PRIVATE geomloss::util opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json fmt::fmt)
+target_include_directories(geomloss_datasets SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

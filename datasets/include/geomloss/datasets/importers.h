@@ -1,0 +1,36 @@
+// Every way a dataset directory is made from someone else's files (docs/formats.md): a
+// COLMAP model, a VisualSFM NVM file, a Bundler bundle.out, a Cambridge Landmarks scene folder
+// or a 7-Scenes scene folder, read into an ImportedScene that write_dataset writes.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+
+#include "geomloss/datasets/cambridge.h"
+#include "geomloss/datasets/dataset.h"
+#include "geomloss/datasets/seven_scenes.h"
+#include "geomloss/sfm/nvm_io.h"
+
+namespace geomloss::datasets {
+
+struct ImportOptions {
+  SourceFormat format = SourceFormat::kColmap;  // kSynthetic is not imported (geomloss synth)
+  std::filesystem::path input;                  // model folder or file, or dataset folder
+  std::filesystem::path images;                 // images folder; empty: the source's own
+  // COLMAP, NVM and Bundler have no split of their own: a list of test names, else every
+  // test_every-th sorted name (split_every_nth).
+  std::filesystem::path test_list;
+  std::size_t test_every = 8;
+  std::filesystem::path bundler_list;           // empty: sfm::find_bundler_list
+  sfm::NvmMeasurementOrigin nvm_origin = sfm::NvmMeasurementOrigin::kPrincipalPoint;
+  std::size_t nvm_model = 0;
+  CambridgeOptions cambridge;
+  SevenScenesOptions seven_scenes;
+};
+
+// Reads the source, splits it and fills the metadata it knows (source_path absolute).
+// FormatError naming the file for bad input; std::runtime_error when no image is left to
+// train on.
+ImportedScene import_scene(const ImportOptions& options);
+
+}  // namespace geomloss::datasets

@@ -1,0 +1,179 @@
+#include "geomloss/datasets/importers.h"
+
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "geomloss/sfm/bundler_io.h"
+#include "geomloss/sfm/colmap_io.h"
+#include "geomloss/sfm/errors.h"
+#include "geomloss/sfm/open_model.h"
+
+namespace geomloss::datasets {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string absolute_string(const fs::path& p) { return fs::absolute(p).lexically_normal().string(); }
+
+// The images folder: --images, else the format's own guess (may not exist).
+std::string images_dir_or(const ImportOptions& o, const fs::path& fallback) {
+  return o.images.empty() ? absolute_string(fallback) : absolute_string(o.images);
+}
+
+// Sizes of the named images found under `dir` (PNG/JPEG headers).
+sfm::ImageSizeMap image_sizes(const std::vector<std::string>& names, const fs::path& dir) {
+  sfm::ImageSizeMap sizes;
+  for (const std::string& name : names) {
+    if (const auto s = read_image_size(dir / name)) sizes[name] = *s;
+  }
+  return sizes;
+}
+
+void apply_split(const ImportOptions& o, ImportedScene* imported) {
+  if (!o.test_list.empty()) {
+    imported->split = split_from_test_list(imported->scene, o.test_list);
+    imported->metadata.notes["split"] = "test images from " + absolute_string(o.test_list) + ", the rest train";
+  } else {
+    imported->split = split_every_nth(imported->scene, o.test_every);
+    imported->metadata.notes["split"] =
+        o.test_every == 0
+            ? std::string("all images train (--test-every 0)")
+            : fmt::format("image names sorted; position i (0-based) to test when i % {} == 0, else train",
+                          o.test_every);
+  }
+}
+
+void note_missing_principal_points(std::size_t count, ImportedScene* imported) {
+  if (count == 0) return;
+  imported->metadata.notes["principal_point"] =
+      fmt::format("{} images of unknown size: principal point (0, 0), observations centred", count);
+}
+
+ImportedScene import_colmap(const ImportOptions& o) {
+  ImportedScene imported;
+  imported.scene = sfm::read_colmap_model(o.input);
+  imported.metadata.source_format = SourceFormat::kColmap;
+  imported.metadata.units = "unknown";
+  if (!o.images.empty()) {
+    imported.metadata.images_dir = absolute_string(o.images);
+  } else {
+    // COLMAP projects keep images/ beside sparse/ (PROJECT/sparse/0 or PROJECT/sparse).
+    const fs::path model = fs::absolute(o.input).lexically_normal();
+    std::string found;
+    for (const fs::path& candidate : {model.parent_path() / "images", model.parent_path().parent_path() / "images"}) {
+      if (fs::is_directory(candidate)) {
+        found = candidate.lexically_normal().string();
+        break;
+      }
+    }
+    if (found.empty()) {
+      imported.metadata.notes["images_dir"] = "not located: copy them to DIR/images or edit images_dir";
+    }
+    imported.metadata.images_dir = found.empty() ? "images" : found;
+  }
+  apply_split(o, &imported);
+  return imported;
+}
+
+ImportedScene import_nvm(const ImportOptions& o) {
+  sfm::NvmReadOptions read_options;
+  read_options.measurement_origin = o.nvm_origin;
+  const fs::path images = o.images.empty() ? o.input.parent_path() : o.images;
+  sfm::NvmFile file = sfm::read_nvm(o.input, read_options);
+  if (o.nvm_model >= file.models.size()) {
+    throw sfm::FormatError(o.input.string(), fmt::format("has {} models; --nvm-model {} does not exist",
+                                                         file.models.size(), o.nvm_model));
+  }
+  // The principal point NVM lacks comes from the image sizes: read again when any is found.
+  std::vector<std::string> names;
+  for (const auto& kv : file.models[o.nvm_model].scene.images) names.push_back(kv.second.name);
+  read_options.image_sizes = image_sizes(names, images);
+  if (!read_options.image_sizes.empty()) file = sfm::read_nvm(o.input, read_options);
+
+  ImportedScene imported;
+  sfm::NvmModel& model = file.models[o.nvm_model];
+  imported.scene = std::move(model.scene);
+  imported.metadata.source_format = SourceFormat::kNvm;
+  imported.metadata.units = "unknown";
+  imported.metadata.images_dir = images_dir_or(o, images);
+  std::uint64_t other = 0;
+  for (std::size_t m = 0; m < file.models.size(); ++m) {
+    if (m != o.nvm_model) other += file.models[m].scene.images.size();
+  }
+  if (other != 0) imported.metadata.skipped["images of other nvm models"] = other;
+  imported.metadata.notes["nvm_model"] = fmt::format(
+      "model {} of {}; measurements relative to the {}", o.nvm_model, file.models.size(),
+      o.nvm_origin == sfm::NvmMeasurementOrigin::kTopLeft ? "top-left corner" : "principal point");
+  note_missing_principal_points(model.images_without_principal_point.size(), &imported);
+  apply_split(o, &imported);
+  return imported;
+}
+
+ImportedScene import_bundler(const ImportOptions& o) {
+  const fs::path& bundle = o.input;
+  const fs::path list = !o.bundler_list.empty() ? o.bundler_list : sfm::find_bundler_list(bundle).value_or(fs::path());
+  const fs::path images = o.images.empty() ? bundle.parent_path() : o.images;
+  sfm::BundlerReadOptions read_options;
+  if (!list.empty()) {
+    std::ifstream in(list, std::ios::binary);
+    if (!in) throw sfm::FormatError(list.string(), "cannot open the list file");
+    std::vector<std::string> names;
+    for (const auto& e : sfm::read_bundler_list(in, list.string())) names.push_back(e.name);
+    read_options.image_sizes = image_sizes(names, images);
+  }
+  sfm::BundlerModel model = sfm::read_bundler(bundle, list, read_options);
+  ImportedScene imported;
+  imported.scene = std::move(model.scene);
+  imported.metadata.source_format = SourceFormat::kBundler;
+  imported.metadata.units = "unknown";
+  imported.metadata.images_dir = images_dir_or(o, images);
+  if (!model.unregistered.empty()) {
+    imported.metadata.skipped["unregistered camera"] = model.unregistered.size();
+    for (const auto& u : model.unregistered) {
+      imported.details.push_back(fmt::format("{}: camera {} ({}) is unregistered (all zeros): skipped",
+                                             bundle.string(), u.index, u.name));
+    }
+  }
+  imported.metadata.notes["list"] =
+      list.empty() ? std::string("none: images named by their 0-based camera index") : absolute_string(list);
+  note_missing_principal_points(model.images_without_principal_point.size(), &imported);
+  apply_split(o, &imported);
+  return imported;
+}
+
+}  // namespace
+
+ImportedScene import_scene(const ImportOptions& o) {
+  ImportedScene imported;
+  switch (o.format) {
+    case SourceFormat::kColmap: imported = import_colmap(o); break;
+    case SourceFormat::kNvm: imported = import_nvm(o); break;
+    case SourceFormat::kBundler: imported = import_bundler(o); break;
+    case SourceFormat::kCambridge: {
+      CambridgeOptions c = o.cambridge;
+      if (!o.images.empty()) c.images_dir = absolute_string(o.images);
+      imported = read_cambridge_scene(o.input, c);
+      break;
+    }
+    case SourceFormat::kSevenScenes: {
+      SevenScenesOptions s = o.seven_scenes;
+      if (!o.images.empty()) s.images_dir = absolute_string(o.images);
+      imported = read_seven_scenes(o.input, s);
+      break;
+    }
+    case SourceFormat::kSynthetic:
+      throw std::invalid_argument("synthetic datasets are rendered (geomloss synth), not imported");
+  }
+  if (imported.metadata.source_path.empty()) imported.metadata.source_path = absolute_string(o.input);
+  if (imported.split.train.empty()) {
+    throw std::runtime_error(fmt::format("{}: no training images ({} images, {} test)", o.input.string(),
+                                         imported.scene.images.size(), imported.split.test.size()));
+  }
+  return imported;
+}
+
+}  // namespace geomloss::datasets

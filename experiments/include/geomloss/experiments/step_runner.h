@@ -1,0 +1,42 @@
+// Runs `geomloss` subcommands as child processes for the orchestrating commands (demo,
+// sweep-beta): each step is printed as the command a user would type, and a step whose
+// command line is unchanged since its last successful run (a stamp file in its output
+// folder) and whose output exists is reused instead of rerun.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace geomloss::experiments {
+
+struct StepRecord {
+  std::string name;
+  std::string command;
+  double seconds = 0;
+  bool cached = false;
+  int exit_code = 0;
+};
+
+class StepRunner {
+ public:
+  // `geomloss` is the binary that runs the steps (the one without LibTorch, so the steps that
+  // need none do not load it; it hands train and eval on). force: rerun cached steps too.
+  StepRunner(std::filesystem::path geomloss, bool force);
+
+  // Runs `geomloss ARGS` unless `done_file` exists and `out`'s stamp holds the same command
+  // (then the step is "cached"). `out` is removed before a run. A step that exits non-zero but
+  // leaves done_file (a diverged training run writes its summary) is recorded and the caller
+  // goes on; without done_file it throws naming the step and the command.
+  const StepRecord& run(const std::string& name, const std::vector<std::string>& args,
+                        const std::filesystem::path& out, const std::filesystem::path& done_file);
+
+  const std::vector<StepRecord>& records() const { return records_; }
+
+ private:
+  std::string exe_;
+  bool force_;
+  std::vector<StepRecord> records_;
+};
+
+}  // namespace geomloss::experiments

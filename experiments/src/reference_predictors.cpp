@@ -1,0 +1,191 @@
+#include "geomloss/experiments/reference_predictors.h"
+
+#include <chrono>
+#include <filesystem>
+#include <stdexcept>
+
+#include <Eigen/Core>
+#include <fmt/format.h>
+
+namespace geomloss::experiments {
+
+namespace gl = geomloss::localizer;
+
+const std::vector<sfm::image_t>& split_images(const datasets::Dataset& dataset, const std::string& split) {
+  if (split == "train") return dataset.train;
+  if (split == "test") return dataset.test;
+  throw std::invalid_argument("unknown split '" + split + "' (expected train or test)");
+}
+
+std::vector<evaluation::Prediction> mean_pose_predictions(const datasets::Dataset& dataset,
+                                                          const std::string& split) {
+  Eigen::Vector4d sum = Eigen::Vector4d::Zero();
+  for (sfm::image_t id : dataset.train) {
+    const auto& q = dataset.scene.images.at(id).q;
+    Eigen::Vector4d v(q[0], q[1], q[2], q[3]);
+    v.normalize();
+    if (sum.dot(v) < 0) v = -v;
+    sum += v;
+  }
+  const Eigen::Vector4d mean_q = sum.normalized();
+  const Eigen::Vector3d mean_centre = datasets::mean_centre(dataset.scene, dataset.train);
+  std::vector<evaluation::Prediction> out;
+  for (sfm::image_t id : split_images(dataset, split)) {
+    evaluation::Prediction p;
+    p.image = dataset.scene.images.at(id).name;
+    p.centre = mean_centre;
+    p.q = mean_q;
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+evaluation::EvalInfo mean_pose_info(const datasets::Dataset& dataset, const std::string& scene,
+                                    const std::string& split) {
+  evaluation::EvalInfo info;
+  info.method = "mean-pose";
+  info.method_label = "mean training pose";
+  info.scene = scene;
+  info.split = split;
+  info.settings = {{"dataset_dir", std::filesystem::absolute(dataset.dir).string()},
+                   {"predictor", "mean training pose"}};
+  return info;
+}
+
+MapSource parse_map_source(const std::string& name) {
+  for (MapSource s : {MapSource::kAuto, MapSource::kDatabase, MapSource::kKeypoints, MapSource::kTriangulate}) {
+    if (map_source_name(s) == name) return s;
+  }
+  throw std::invalid_argument("unknown map source '" + name + "' (expected auto, database, keypoints or triangulate)");
+}
+
+std::string map_source_name(MapSource source) {
+  switch (source) {
+    case MapSource::kAuto: return "auto";
+    case MapSource::kDatabase: return "database";
+    case MapSource::kKeypoints: return "keypoints";
+    case MapSource::kTriangulate: return "triangulate";
+  }
+  return "auto";
+}
+
+MapSource resolve_map_source(const BaselineOptions& options, const datasets::Dataset& dataset) {
+  if (options.map != MapSource::kAuto) return options.map;
+  if (!options.database.empty()) return MapSource::kDatabase;
+  return dataset.metadata.source_format == datasets::SourceFormat::kSynthetic ? MapSource::kTriangulate
+                                                                              : MapSource::kKeypoints;
+}
+
+namespace {
+
+gl::Map build_map(const BaselineOptions& o, const datasets::Dataset& dataset, MapSource source) {
+  const std::filesystem::path images = dataset.images_path();
+  const gl::ImagePathFn path = [images](const sfm::Image& im) { return images / im.name; };
+  switch (source) {
+    case MapSource::kDatabase:
+      if (o.database.empty()) throw std::invalid_argument("--map database needs --database PATH");
+      return gl::map_from_database(dataset.scene, dataset.train, o.database);
+    case MapSource::kKeypoints: {
+      gl::KeypointMapOptions k;
+      k.sift = o.localizer.sift;
+      return gl::map_from_keypoints(dataset.scene, dataset.train, path, k);
+    }
+    default: {
+      gl::TriangulationOptions t;
+      t.sift = o.localizer.sift;
+      t.threads = o.threads;
+      return gl::map_by_triangulation(dataset.scene, dataset.train, path, t);
+    }
+  }
+}
+
+}  // namespace
+
+BaselineRun run_baseline(const datasets::Dataset& dataset, const std::string& split,
+                         const BaselineOptions& o, const BaselineHooks& hooks) {
+  const std::vector<sfm::image_t>& ids = split_images(dataset, split);
+  if (ids.empty()) throw std::runtime_error(dataset.dir.string() + ": the " + split + " split is empty");
+  const MapSource source = resolve_map_source(o, dataset);
+  const std::string source_name = map_source_name(source);
+  auto note = [&](const std::string& m) {
+    if (hooks.message) hooks.message(m);
+  };
+
+  const auto t_map = std::chrono::steady_clock::now();
+  note(fmt::format("building the map ({}) from {} training images", source_name, dataset.train.size()));
+  gl::Map map = build_map(o, dataset, source);
+  const std::size_t map_points = map.points.size(), map_descriptors = map.descriptor_point.size();
+  nlohmann::json map_counts = nlohmann::json::object();
+  for (const auto& [key, value] : map.counts) map_counts[key] = value;
+  if (map_points == 0) {
+    throw std::runtime_error(dataset.dir.string() + ": the map has no points (map source " + source_name + ")");
+  }
+  const gl::IndexedMap index = gl::index_map(std::move(map));
+  BaselineRun run;
+  run.map_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_map).count();
+  note(fmt::format("map of {} points, {} descriptors, {} words in {:.1f} s", map_points, map_descriptors,
+                   index.vocabulary.size(), run.map_seconds));
+
+  const gl::Localizer localizer(index, o.localizer);
+  for (sfm::image_t id : ids) {
+    const sfm::Image& image = dataset.scene.images.at(id);
+    const gl::Localization r =
+        localizer.localize_file(dataset.images_path() / image.name, dataset.scene.cameras.at(image.camera_id));
+    evaluation::Prediction p;
+    p.image = image.name;
+    p.localized = r.localized;
+    if (r.localized) {
+      p.centre = r.centre;
+      p.q = Eigen::Vector4d(r.q[0], r.q[1], r.q[2], r.q[3]);
+    } else {
+      ++run.failed;
+      if (hooks.failed) hooks.failed(image.name, r.failure);
+    }
+    p.inference_ms = r.times.total_ms;
+    p.extra_columns = {{"features_ms", r.times.features_ms},
+                       {"matching_ms", r.times.matching_ms},
+                       {"ransac_ms", r.times.ransac_ms},
+                       {"refinement_ms", r.times.refinement_ms},
+                       {"total_ms", r.times.total_ms}};
+    run.total_ms += r.times.total_ms;
+    run.predictions.push_back(std::move(p));
+    if (hooks.progress) hooks.progress(run.predictions.size(), ids.size());
+  }
+
+  const gl::LocalizerOptions& lo = o.localizer;
+  run.settings = {
+      {"map", source_name},
+      {"database", o.database.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.database)},
+      {"map_points", map_points},
+      {"map_descriptors", map_descriptors},
+      {"map_counts", map_counts},
+      {"map_seconds", run.map_seconds},
+      {"vocabulary_words", index.vocabulary.size()},
+      {"max_features", lo.sift.max_features},
+      {"max_correspondences", lo.matching.max_correspondences},
+      {"ratio", lo.matching.ratio},
+      {"active_ratio", lo.matching.active_ratio},
+      {"active_neighbours", lo.matching.active_neighbours},
+      {"guided_matching", lo.guided.enabled},
+      {"ransac_threshold_px", lo.ransac.threshold_px},
+      {"ransac_confidence", lo.ransac.confidence},
+      {"minimal_solver", lo.ransac.ap3p ? "AP3P" : "P3P"},
+      {"min_inliers", lo.min_inliers},
+      {"robust_loss", lo.robust_loss},
+      {"loss_scale_px", lo.loss_scale_px},
+      {"dataset_dir", std::filesystem::absolute(dataset.dir).string()}};
+  return run;
+}
+
+evaluation::EvalInfo baseline_info(const std::string& scene, const std::string& split,
+                                   const nlohmann::json& settings) {
+  evaluation::EvalInfo info;
+  info.method = "baseline";
+  info.method_label = "Active Search-style (SIFT + P3P)";
+  info.scene = scene;
+  info.split = split;
+  info.settings = settings;
+  return info;
+}
+
+}  // namespace geomloss::experiments

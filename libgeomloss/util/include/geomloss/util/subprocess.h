@@ -1,0 +1,30 @@
+// Running another program and waiting for it: the demo's steps, gnuplot for the plots.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace geomloss::util {
+
+struct ProcessOptions {
+  // Both stdout and stderr go to this file (created or truncated); empty: inherited.
+  std::filesystem::path output;
+  bool null_stdin = false;   // stdin from /dev/null instead of inherited
+  bool search_path = false;  // look argv[0] up in PATH (posix_spawnp) instead of running it as given
+};
+
+struct ProcessResult {
+  int exit_code = 0;    // the program's exit status when it exited
+  int signal = 0;       // the signal that ended it, 0 when it exited
+  bool exited() const { return signal == 0; }
+  // exit_code, or 128 + signal as a shell reports a killed program.
+  int shell_status() const { return signal == 0 ? exit_code : 128 + signal; }
+};
+
+// Runs argv[0] with arguments argv and the caller's environment, and waits for it (a wait
+// interrupted by a signal is resumed). std::system_error naming the program when it cannot be
+// started (not found, not executable); std::invalid_argument for an empty argv.
+ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOptions& options = {});
+
+}  // namespace geomloss::util

@@ -1,0 +1,18 @@
+# Scene model, camera models and the readers/writers of structure-from-motion formats:
+# COLMAP (text and binary), VisualSFM NVM, Bundler; the statistics of `geomloss inspect`.
+# Plain C++ on Eigen: no OpenCV, no LibTorch.
+geomloss_add_library(sfm STATIC
+  SOURCES
+    src/errors.cpp
+    src/binary_io.cpp
+    src/text_io.cpp
+    src/camera_models.cpp
+    src/scene.cpp
+    src/colmap_text.cpp
+    src/colmap_binary.cpp
+    src/colmap_model.cpp
+    src/nvm_io.cpp
+    src/bundler_io.cpp
+    src/scene_statistics.cpp
+    src/open_model.cpp
+  PUBLIC geomloss::core Eigen3::Eigen)

@@ -1,0 +1,21 @@
+# Tests of datasets/: the dataset directory, visibility, Cambridge Landmarks, 7-Scenes and
+# `geomloss import`. Suites holding real-data tests are labelled realdata; those tests skip
+# unless GEOMLOSS_REALDATA is set (the rest of each suite always runs).
+set(DATASETS_TEST_LIBS geomloss::datasets geomloss::test_support)
+geomloss_add_test(datasets_dataset_test SOURCES dataset_test.cpp
+                  LIBS ${DATASETS_TEST_LIBS} opencv_core opencv_imgcodecs LABELS realdata)
+geomloss_add_test(datasets_visibility_test SOURCES visibility_test.cpp LIBS ${DATASETS_TEST_LIBS})
+geomloss_add_test(datasets_cambridge_test SOURCES cambridge_test.cpp
+                  LIBS ${DATASETS_TEST_LIBS} opencv_core opencv_imgcodecs LABELS realdata)
+geomloss_add_test(datasets_sevenscenes_test SOURCES seven_scenes_test.cpp
+                  LIBS ${DATASETS_TEST_LIBS} opencv_core opencv_imgcodecs)
+geomloss_add_test(datasets_import_cli_test SOURCES import_cli_test.cpp LIBS ${DATASETS_TEST_LIBS}
+                  LABELS realdata)
+target_compile_definitions(datasets_import_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
+add_dependencies(datasets_import_cli_test geomloss)
+foreach(t datasets_dataset_test datasets_cambridge_test datasets_sevenscenes_test)
+  target_include_directories(${t} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+endforeach()
+
+# Inputs the fuzzers found, kept as regressions: every reader a dataset import runs.
+geomloss_add_test(datasets_fuzz_regressions_test SOURCES fuzz_regressions_test.cpp LIBS ${DATASETS_TEST_LIBS})

@@ -1,0 +1,192 @@
+// `geomloss import` end to end: runs the built binary (GEOMLOSS_BINARY, from CMake's
+// $<TARGET_FILE:geomloss>) on the real COLMAP and Bundler sets ($GEOMLOSS_REALDATA, skipped
+// when unset) and on bad paths, and checks the dataset folder, the exit code and the one
+// error line.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "geomloss/sfm/colmap_io.h"
+#include "geomloss/datasets/dataset.h"
+
+#ifndef GEOMLOSS_BINARY
+#error "GEOMLOSS_BINARY must name the geomloss executable"
+#endif
+#include "geomloss/testing/scenes.h"
+
+namespace geomloss::datasets {
+namespace {
+
+using namespace geomloss::sfm;
+
+namespace fs = std::filesystem;
+
+using geomloss::testing::TempDir;
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      out += "'\\''";
+    } else {
+      out += c;
+    }
+  }
+  return out + "'";
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+CommandResult run_geomloss(const std::string& args, const fs::path& tmp) {
+  const fs::path out = tmp / "stdout.txt", err = tmp / "stderr.txt";
+  const std::string cmd = quote(GEOMLOSS_BINARY) + " " + args + " >" + quote(out.string()) + " 2>" +
+                          quote(err.string());
+  const int status = std::system(cmd.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text(out);
+  r.err = read_text(err);
+  return r;
+}
+
+fs::path realdata_or_skip() {
+  const char* root = std::getenv("GEOMLOSS_REALDATA");
+  if (root == nullptr || *root == '\0') return {};
+  return fs::path(root);
+}
+
+#define REALDATA_OR_SKIP(var)                                                                     \
+  const fs::path var = realdata_or_skip();                                                        \
+  if (var.empty()) GTEST_SKIP() << "GEOMLOSS_REALDATA is not set (e.g. ../shared/realdata): real-data tests skipped"
+
+TEST(sfm_import_cli, ColmapModelImportsAndReadsBack) {
+  REALDATA_OR_SKIP(root);
+  const fs::path model = root / "colmap-kermit" / "bin";
+  if (!fs::is_directory(model)) GTEST_SKIP() << model << " does not exist";
+  TempDir tmp("import_cli");
+  const fs::path out = tmp.path() / "kermit";
+  const CommandResult r = run_geomloss("import --format colmap --input " + quote(model.string()) + " --out " +
+                                 quote(out.string()) + " --test-every 4",
+                             tmp.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("images 11 (train 8, test 3)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("frame offset"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("skipped: nothing"), std::string::npos) << r.out;
+  for (const char* f : {"metadata.json", "train.txt", "test.txt", "model/cameras.bin", "model/images.bin",
+                        "model/points3D.bin"}) {
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  }
+  // Sorted names, every 4th from the first to test.
+  EXPECT_EQ(read_text(out / "test.txt"), "kermit000.jpg\nkermit004.jpg\nkermit008.jpg\n");
+  const Dataset ds = read_dataset(out);
+  const Scene source = read_colmap_model(model);
+  ASSERT_EQ(ds.scene.images.size(), source.images.size());
+  for (const auto& [id, image] : source.images) {
+    EXPECT_EQ(ds.scene.images.at(id).q, image.q);
+    EXPECT_EQ(ds.scene.images.at(id).t, image.t);
+  }
+  EXPECT_EQ(ds.scene.points3D.size(), source.points3D.size());
+  EXPECT_EQ(ds.metadata.source_format, geomloss::datasets::SourceFormat::kColmap);
+  EXPECT_EQ(ds.metadata.notes.at("split").find("i % 4 == 0") != std::string::npos, true);
+
+  // A second import into the same folder is refused unless --overwrite.
+  const CommandResult again = run_geomloss("import --format colmap --input " + quote(model.string()) + " --out " +
+                                     quote(out.string()),
+                                 tmp.path());
+  EXPECT_EQ(again.exit_code, 1);
+  EXPECT_NE(again.err.find("already holds a dataset"), std::string::npos) << again.err;
+  const CommandResult forced = run_geomloss("import --format colmap --input " + quote(model.string()) + " --out " +
+                                      quote(out.string()) + " --overwrite",
+                                  tmp.path());
+  EXPECT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_EQ(read_dataset(out).test.size(), 2u);  // default --test-every 8: kermit000, kermit008
+}
+
+TEST(sfm_import_cli, BundlerWithListReportsUnregisteredCameras) {
+  REALDATA_OR_SKIP(root);
+  const fs::path set = root / "bundler-kermit";
+  if (!fs::is_directory(set)) GTEST_SKIP() << set << " does not exist";
+  TempDir tmp("import_cli");
+  std::ofstream(tmp.path() / "list.txt") << [] {
+    std::string s;
+    for (int i = 0; i <= 10; ++i) s += "kermit" + std::string(i < 10 ? "00" : "0") + std::to_string(i) + ".jpg\n";
+    return s;
+  }();
+  const CommandResult r = run_geomloss("import --format bundler --input " + quote((set / "bundle.out").string()) +
+                                 " --list " + quote((tmp.path() / "list.txt").string()) + " --images " +
+                                 quote((set / "images").string()) + " --out " + quote((tmp.path() / "ds").string()),
+                             tmp.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("skipped: 2 x unregistered camera"), std::string::npos) << r.out;
+  const Dataset ds = read_dataset(tmp.path() / "ds");
+  EXPECT_EQ(ds.scene.images.size(), 9u);
+  EXPECT_EQ(ds.metadata.skipped.at("unregistered camera"), 2u);
+  // Sizes read from the JPEGs give the principal point.
+  const Camera& cam = ds.scene.cameras.begin()->second;
+  EXPECT_EQ(cam.width, 640u);
+  EXPECT_EQ(cam.params[1], 320);
+}
+
+TEST(sfm_import_cli, BadInputIsOneErrorLineAndNonZeroExit) {
+  TempDir tmp("import_cli");
+  const CommandResult r = run_geomloss("import --format colmap --input " + quote((tmp.path() / "no_such_model").string()) +
+                                 " --out " + quote((tmp.path() / "ds").string()),
+                             tmp.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err.rfind("geomloss: error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("no_such_model"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(tmp.path() / "ds"));
+
+  // A bad line in a label file names the file and the line.
+  const fs::path scene = tmp.path() / "ShopFacade";
+  fs::create_directories(scene);
+  std::ofstream(scene / "dataset_train.txt") << "Visual Landmark Dataset V1\nImageFile, Camera Position [X Y Z W P Q R]\n\n"
+                                                 "seq1/a.png 1 2 3 1 0 0 0\nseq1/b.png 1 2 3 1 0 0\n";
+  std::ofstream(scene / "dataset_test.txt") << "Visual Landmark Dataset V1\n";
+  const CommandResult c = run_geomloss("import --format cambridge --input " + quote(scene.string()) + " --out " +
+                                 quote((tmp.path() / "ds2").string()),
+                             tmp.path());
+  EXPECT_EQ(c.exit_code, 1);
+  EXPECT_NE(c.err.find("dataset_train.txt: line 5: "), std::string::npos) << c.err;
+  EXPECT_EQ(std::count(c.err.begin(), c.err.end(), '\n'), 1) << c.err;
+
+  // An unknown format is a usage error (CLI11), also non-zero.
+  const CommandResult f = run_geomloss("import --format ply --input x --out y", tmp.path());
+  EXPECT_NE(f.exit_code, 0);
+}
+
+TEST(sfm_import_cli, CambridgeFixtureImports) {
+  REALDATA_OR_SKIP(root);
+  const fs::path scene = root / "cambridge-labels-modified" / "ShopFacade";
+  if (!fs::is_directory(scene)) GTEST_SKIP() << scene << " does not exist";
+  TempDir tmp("import_cli");
+  const CommandResult r = run_geomloss("import --format cambridge --input " + quote(scene.string()) + " --out " +
+                                 quote((tmp.path() / "ds").string()),
+                             tmp.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("images 334 (train 231, test 103)"), std::string::npos) << r.out;
+  const Dataset ds = read_dataset(tmp.path() / "ds");
+  EXPECT_EQ(ds.metadata.units, "metres");
+  EXPECT_EQ(ds.images_path(), fs::absolute(scene).lexically_normal());
+}
+
+}  // namespace
+}  // namespace geomloss::datasets

@@ -1,0 +1,111 @@
+// libgeomloss/util: the parallel loop, SplitMix64 and child processes.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <system_error>
+#include <thread>
+#include <vector>
+
+#include "geomloss/testing/files.h"
+#include "geomloss/util/hashing.h"
+#include "geomloss/util/parallel_for.h"
+#include "geomloss/util/subprocess.h"
+
+namespace geomloss::util {
+namespace {
+
+TEST(util_parallel_for, VisitsEachIndexOnceOnEveryThreadCount) {
+  for (int threads : {-1, 0, 1, 2, 7, 64}) {
+    std::vector<std::atomic<int>> hits(1000);
+    parallel_for(hits.size(), threads, [&](std::size_t i) { hits[i] += 1; });
+    for (std::size_t i = 0; i < hits.size(); ++i) ASSERT_EQ(hits[i].load(), 1) << "threads " << threads << " i " << i;
+  }
+  parallel_for(0, 4, [](std::size_t) { FAIL() << "no item to run"; });
+}
+
+TEST(util_parallel_for, RunsOnSeveralThreadsWhenAsked) {
+  std::mutex m;
+  std::set<std::thread::id> ids;
+  parallel_for(64, 4, [&](std::size_t) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    std::lock_guard<std::mutex> lock(m);
+    ids.insert(std::this_thread::get_id());
+  });
+  EXPECT_GT(ids.size(), 1u);
+  EXPECT_LE(ids.size(), 4u);
+}
+
+TEST(util_parallel_for, RethrowsTheFirstErrorAndStartsNoItemAfterIt) {
+  std::atomic<int> ran{0};
+  try {
+    parallel_for(100000, 1, [&](std::size_t i) {
+      ++ran;
+      if (i == 42) throw std::runtime_error("boom at 42");
+    });
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "boom at 42");
+  }
+  EXPECT_EQ(ran.load(), 43);  // one thread: items in order, none after the throw
+  EXPECT_THROW(parallel_for(1000, 3, [](std::size_t i) {
+                 if (i % 100 == 7) throw std::invalid_argument("bad item");
+               }),
+               std::invalid_argument);
+}
+
+TEST(util_parallel_for, ResolveThreads) {
+  EXPECT_EQ(resolve_threads(3), 3);
+  const int all = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  EXPECT_EQ(resolve_threads(0), all);
+  EXPECT_EQ(resolve_threads(-5), all);
+}
+
+// Reference values of Vigna's splitmix64.c (also computed by a Python transcription).
+TEST(util_hashing, SplitMix64MatchesTheReferenceGenerator) {
+  EXPECT_EQ(splitmix64(0), 0xe220a8397b1dcdafULL);
+  SplitMix64 g(1234567);
+  EXPECT_EQ(g.next(), 6457827717110365317ULL);
+  EXPECT_EQ(g.next(), 3203168211198807973ULL);
+  EXPECT_EQ(g.next(), 9817491932198370423ULL);
+  static_assert(splitmix64(0) == 0xe220a8397b1dcdafULL, "usable at compile time");
+}
+
+TEST(util_subprocess, ExitCodesSignalsAndOutput) {
+  geomloss::testing::TempDir tmp("util_subprocess");
+  ProcessOptions o;
+  o.search_path = true;
+  EXPECT_EQ(run_process({"sh", "-c", "exit 3"}, o).exit_code, 3);
+  const ProcessResult killed = run_process({"sh", "-c", "kill -9 $$"}, o);
+  EXPECT_FALSE(killed.exited());
+  EXPECT_EQ(killed.signal, SIGKILL);
+  EXPECT_EQ(killed.shell_status(), 128 + SIGKILL);
+
+  o.output = tmp.path() / "log.txt";
+  o.null_stdin = true;
+  const ProcessResult r = run_process({"sh", "-c", "echo out; echo err >&2; cat; echo done"}, o);
+  EXPECT_TRUE(r.exited());
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(geomloss::testing::read_file_bytes(o.output), "out\nerr\ndone\n");  // cat read /dev/null
+}
+
+TEST(util_subprocess, AProgramThatCannotStartIsAnErrorNamingIt) {
+  try {
+    run_process({"/nonexistent/geomloss-no-such-program", "x"});
+    FAIL() << "no exception";
+  } catch (const std::system_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/geomloss-no-such-program"), std::string::npos) << e.what();
+    EXPECT_EQ(e.code().value(), ENOENT);
+  }
+  ProcessOptions as_given;  // "sh" is not a path: without search_path it is not found
+  EXPECT_THROW(run_process({"sh", "-c", "exit 0"}, as_given), std::system_error);
+  EXPECT_THROW(run_process({}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace geomloss::util

@@ -1,0 +1,76 @@
+// Batches of samples for training and evaluation, built on worker threads.
+//
+// Determinism: the batch of iteration i (which images, which crops) is a pure function of
+// (seed, i): epochs are seeded permutations, crops are drawn from a generator seeded by
+// (seed, i, slot). So a resumed run sees exactly the batches an uninterrupted one would, and
+// the number of worker threads changes nothing.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <torch/types.h>
+
+#include "geomloss/trainers/samples.h"
+
+namespace geomloss::trainers {
+
+struct LoaderOptions {
+  int batch = 64;
+  int resize = 256;
+  int crop = 224;
+  bool random_crop = true;     // false: centre crops, images in list order (evaluation)
+  bool shuffle = true;         // random order per epoch (training)
+  std::uint64_t seed = 0;
+  int workers = 2;             // decoding/augmentation threads
+  int prefetch = 2;            // batches prepared ahead
+  // Resized images are kept in memory up to this many MiB (later ones are decoded again
+  // each time they are used).
+  std::size_t cache_mib = 2048;
+  bool identity_intrinsics = false;  // the paper's K = I option for the reprojection loss
+};
+
+struct Batch {
+  std::int64_t iteration = 0;
+  std::vector<std::size_t> indices;  // into the sample list
+  torch::Tensor images;              // [B, 3, crop, crop] float32
+  torch::Tensor x;                   // [B, 3] float32, label frame
+  torch::Tensor q;                   // [B, 4] float32
+  // Reprojection inputs in the layout of geomloss::torch_ops::reprojection_loss (defined only
+  // when the samples carry points): points [P, 3], offsets [B + 1] int64, intrinsics [B, 4]
+  // (fx, fy, cx, cy of the crop, or 1, 1, 0, 0 with identity_intrinsics), image_sizes [B, 2]
+  // (crop size, or 0 0 with identity_intrinsics: no bounds test in normalised coordinates).
+  torch::Tensor points, offsets, intrinsics, image_sizes;
+};
+
+// Builds batches on worker threads. Training: batch i holds positions
+// [(i mod n) * B, (i mod n) * B + B) of epoch (i div n)'s permutation, n = floor(N / B)
+// batches per epoch (the last partial batch of an epoch is dropped, as PyTorch's
+// drop_last). Evaluation (!shuffle): batch i holds samples [i B, min(N, (i + 1) B)).
+class BatchLoader {
+ public:
+  BatchLoader(std::vector<PoseSample> samples, LoaderOptions options);
+  ~BatchLoader();
+  BatchLoader(const BatchLoader&) = delete;
+  BatchLoader& operator=(const BatchLoader&) = delete;
+
+  // The batch of `iteration`. Calls should come in increasing order (batches after it are
+  // prefetched); any order works. Rethrows a worker's exception (e.g. an unreadable image).
+  Batch get(std::int64_t iteration);
+
+  std::int64_t batches_per_epoch() const;
+  const std::vector<PoseSample>& samples() const;
+  const LoaderOptions& options() const;
+
+  // The sample indices of a training batch (a pure function, exposed for tests).
+  static std::vector<std::size_t> training_indices(std::size_t num_samples, int batch,
+                                                   std::uint64_t seed, std::int64_t iteration);
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace geomloss::trainers
