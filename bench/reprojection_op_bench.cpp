@@ -27,6 +27,7 @@
 #include <tuple>
 #include <vector>
 
+#include "bench_support.h"
 #include "geomloss/torch/ops.h"
 #include "geomloss/testing/tensor_reference.h"
 
@@ -164,27 +165,6 @@ BENCHMARK(BM_ReprojectionTensor)->Args({64, 1024})->UseRealTime();
 BENCHMARK(BM_ReprojectionOpUnfused)->Args({64, 1024})->UseRealTime();
 BENCHMARK(BM_ReprojectionOpForward)->Args({64, 1024})->UseRealTime();
 
-// Console output as usual, and each run's items_per_second kept for the summary. Every case
-// is timed in wall-clock time (UseRealTime: the work runs on several threads); the console
-// shows the names without Google Benchmark's "/real_time" suffix, e.g.
-// BM_ReprojectionOp/64/1024 (--benchmark_filter and --benchmark_out still see the suffix).
-class SummaryReporter : public benchmark::ConsoleReporter {
- public:
-  // Colours only on a terminal.
-  SummaryReporter() : ConsoleReporter(isatty(fileno(stdout)) ? OO_Defaults : OO_Tabular) {}
-
-  void ReportRuns(const std::vector<Run>& runs) override {
-    std::vector<Run> shown = runs;
-    for (Run& run : shown) {
-      run.run_name.time_type.clear();
-      auto it = run.counters.find("items_per_second");
-      if (it != run.counters.end()) rates[run.benchmark_name()] = it->second.value;
-    }
-    ConsoleReporter::ReportRuns(shown);
-  }
-  std::map<std::string, double> rates;
-};
-
 // Before timing: the two implementations agree on this scene.
 void check_agreement() {
   const Scene& s = scene(64, 1024);
@@ -222,14 +202,11 @@ int main(int argc, char** argv) {
   check_agreement();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  SummaryReporter reporter;
+  geomloss::bench::RecordingReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
 
-  auto rate = [&](const std::string& name) {
-    auto it = reporter.rates.find(name);
-    return it == reporter.rates.end() ? 0.0 : it->second;
-  };
+  auto rate = [&](const std::string& name) { return reporter.counter(name, "items_per_second"); };
   const double op = rate("BM_ReprojectionOp/64/1024");
   const double tensor = rate("BM_ReprojectionTensor/64/1024");
   const double op_large = rate("BM_ReprojectionOp/64/4096");

@@ -48,6 +48,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.h"
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/synthetic/dataset_writer.h"
 #include "geomloss/synthetic/presets.h"
@@ -314,37 +315,6 @@ void BM_LossReprojection(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(b.points.size(0));
 }
 
-// Console output as usual; each run's images_per_s and time per iteration kept for the summary.
-class SummaryReporter : public benchmark::ConsoleReporter {
- public:
-  SummaryReporter() : ConsoleReporter(isatty(fileno(stdout)) ? OO_Defaults : OO_Tabular) {}
-
-  void ReportRuns(const std::vector<Run>& runs) override {
-    std::vector<Run> shown = runs;
-    for (Run& run : shown) {
-      run.run_name.time_type.clear();
-      run.run_name.iterations.clear();  // the fixed step counts are in the docs, not the names
-      if (run.error_occurred) continue;
-      const std::string name = run.benchmark_name();
-      auto it = run.counters.find("images_per_s");
-      if (it != run.counters.end()) images_per_s[name] = it->second.value;
-      seconds[name] = run.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(run.time_unit);
-    }
-    ConsoleReporter::ReportRuns(shown);
-  }
-  std::map<std::string, double> images_per_s;
-  std::map<std::string, double> seconds;  // per iteration
-};
-
-double load_average() {
-  double l = -1;
-  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
-    if (std::fscanf(f, "%lf", &l) != 1) l = -1;
-    std::fclose(f);
-  }
-  return l;
-}
-
 void register_benchmarks() {
   const StepConfig compact{gt::Backbone::kCompact, 64, true};
   const StepConfig compact_nocache{gt::Backbone::kCompact, 64, false};
@@ -388,12 +358,12 @@ int main(int argc, char** argv) {
   gt::retain_freed_memory();  // as `geomloss train` (trainers/memory.h); not in the Python child
   torch::set_num_threads(kThreads);
   std::printf("train_step_bench: torch threads %d, loader workers %d, load average %.2f at start\n",
-              torch::get_num_threads(), kWorkers, load_average());
+              torch::get_num_threads(), kWorkers, geomloss::bench::load_average());
   data();  // render / read the images before any timing
   register_benchmarks();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  SummaryReporter reporter;
+  geomloss::bench::RecordingReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
 
@@ -401,18 +371,18 @@ int main(int argc, char** argv) {
     auto it = m.find(k);
     return it == m.end() ? 0.0 : it->second;
   };
-  std::printf("\nload average %.2f at the end\n", load_average());
+  std::printf("\nload average %.2f at the end\n", geomloss::bench::load_average());
   std::printf("training images per second, 224 x 224 crops, %d threads, %d loader workers:\n", kThreads,
               kWorkers);
   for (const char* name : {"compact", "googlenet"}) {
-    const double cpp = get(reporter.images_per_s, std::string("BM_TrainStepCpp/") + name);
-    const double py = get(reporter.images_per_s, std::string("BM_TrainStepPython/") + name);
-    const double nocache = get(reporter.images_per_s, std::string("BM_TrainStepCpp/") + name + "/nocache");
+    const double cpp = reporter.counter(std::string("BM_TrainStepCpp/") + name, "images_per_s");
+    const double py = reporter.counter(std::string("BM_TrainStepPython/") + name, "images_per_s");
+    const double nocache = reporter.counter(std::string("BM_TrainStepCpp/") + name + "/nocache", "images_per_s");
     if (cpp > 0 || py > 0) {
       std::printf("  %-10s C++ %8.2f   Python %8.2f   C++ / Python %5.2fx", name, cpp, py, py > 0 ? cpp / py : 0.0);
       if (nocache > 0 && py > 0) std::printf("   (C++ without the image cache %.2f, %.2fx)", nocache, nocache / py);
       std::printf("\n");
-      const double tuned = get(reporter.images_per_s, std::string("BM_TrainStepPython/") + name + "/tuned");
+      const double tuned = reporter.counter(std::string("BM_TrainStepPython/") + name + "/tuned", "images_per_s");
       if (tuned > 0) {
         std::printf("  %-10s Python with channels-last and the kept heap %8.2f   C++ / it %5.2fx\n", "", tuned,
                     cpp / tuned);

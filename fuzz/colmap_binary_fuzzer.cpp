@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "colmap_fuzz_input.h"
 #include "fuzz_common.h"
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/sfm/scene_statistics.h"
@@ -20,32 +21,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!fuzz::split_selector(data, size, 4, &mode, &bytes)) return 0;
   try {
     sfm::Scene scene;
-    if (mode == 0) {
-      auto in = fuzz::as_stream(bytes);
-      sfm::read_colmap_cameras_binary(in, "cameras.bin", scene);
-    } else if (mode == 1) {
-      auto in = fuzz::as_stream(bytes);
-      sfm::read_colmap_images_binary(in, "images.bin", scene);
-    } else if (mode == 2) {
-      auto in = fuzz::as_stream(bytes);
-      sfm::read_colmap_points3D_binary(in, "points3D.bin", scene);
-    } else {
-      constexpr std::string_view kSplit("\xffSPLIT\xff\n", 8);
-      bool found1 = false, found2 = false;
-      const auto [cams, rest] = fuzz::split_at(bytes, kSplit, &found1);
-      const auto [imgs, pts] = fuzz::split_at(rest, kSplit, &found2);
-      auto c = fuzz::as_stream(cams);
-      auto i = fuzz::as_stream(imgs);
-      auto p = fuzz::as_stream(pts);
+    if (!fuzz::read_one_colmap_file(mode, bytes, sfm::ColmapFormat::kBinary, scene)) {
+      const auto parts = fuzz::split_colmap_model(bytes, std::string_view("\xffSPLIT\xff\n", 8));
+      auto c = fuzz::as_stream(parts.cameras);
+      auto i = fuzz::as_stream(parts.images);
+      auto p = fuzz::as_stream(parts.points3D);
       std::optional<sfm::SceneStatistics> expected;
       try {
         expected = sfm::compute_statistics(
             sfm::read_colmap(sfm::ColmapFormat::kBinary, c, i, p, "model"));
       } catch (const sfm::FormatError&) {
       }
-      auto c2 = fuzz::as_stream(cams);
-      auto i2 = fuzz::as_stream(imgs);
-      auto p2 = fuzz::as_stream(pts);
+      auto c2 = fuzz::as_stream(parts.cameras);
+      auto i2 = fuzz::as_stream(parts.images);
+      auto p2 = fuzz::as_stream(parts.points3D);
       const std::optional<sfm::SceneStatistics> streamed =
           sfm::try_colmap_binary_statistics(c2, i2, p2, "model");
       if (expected.has_value() != streamed.has_value()) __builtin_trap();

@@ -3,6 +3,7 @@
 // read_colmap (which runs check_consistency). The rest of the input is the file.
 #include <cstdint>
 
+#include "colmap_fuzz_input.h"
 #include "fuzz_common.h"
 #include "geomloss/sfm/colmap_io.h"
 
@@ -13,22 +14,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!fuzz::split_selector(data, size, 4, &mode, &bytes)) return 0;
   try {
     sfm::Scene scene;
-    if (mode == 0) {
-      auto in = fuzz::as_stream(bytes);
-      sfm::read_colmap_cameras_text(in, "cameras.txt", scene);
-    } else if (mode == 1) {
-      auto in = fuzz::as_stream(bytes);
-      sfm::read_colmap_images_text(in, "images.txt", scene);
-    } else if (mode == 2) {
-      auto in = fuzz::as_stream(bytes);
-      sfm::read_colmap_points3D_text(in, "points3D.txt", scene);
-    } else {
-      bool found1 = false, found2 = false;
-      const auto [cams, rest] = fuzz::split_at(bytes, "\n=====\n", &found1);
-      const auto [imgs, pts] = fuzz::split_at(rest, "\n=====\n", &found2);
-      auto c = fuzz::as_stream(cams);
-      auto i = fuzz::as_stream(imgs);
-      auto p = fuzz::as_stream(pts);
+    if (!fuzz::read_one_colmap_file(mode, bytes, sfm::ColmapFormat::kText, scene)) {
+      const auto parts = fuzz::split_colmap_model(bytes, "\n=====\n");
+      auto c = fuzz::as_stream(parts.cameras);
+      auto i = fuzz::as_stream(parts.images);
+      auto p = fuzz::as_stream(parts.points3D);
       scene = sfm::read_colmap(sfm::ColmapFormat::kText, c, i, p, "model");
     }
   } catch (const sfm::FormatError&) {

@@ -11,3 +11,10 @@ endif()
 add_subdirectory(localizer)
 add_subdirectory(evaluation)
 add_subdirectory(apps)
+
+# The layers of docs/architecture.md, and the checker's own test on planted violations.
+add_test(NAME architecture_layers COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
+                                          ${PROJECT_SOURCE_DIR})
+add_test(NAME architecture_layers_self_test
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/test_check_layers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(architecture_layers architecture_layers_self_test PROPERTIES LABELS architecture TIMEOUT 300)

@@ -1,5 +1,7 @@
 #include "geomloss/datasets/cambridge.h"
 
+#include "folder_metadata.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -243,11 +245,8 @@ ImportedScene read_cambridge_scene(const fs::path& folder, const CambridgeOption
   const CambridgeLabelFile test = read_cambridge_labels(folder / "dataset_test.txt", scene_name);
 
   ImportedScene out;
+  out.metadata = detail::metric_folder_metadata(SourceFormat::kCambridge, folder, options.images_dir);
   DatasetMetadata& meta = out.metadata;
-  meta.source_format = SourceFormat::kCambridge;
-  meta.source_path = fs::absolute(folder).lexically_normal().string();
-  meta.units = "metres";
-  meta.images_dir = options.images_dir.empty() ? meta.source_path : options.images_dir;
   meta.notes["labels"] =
       "dataset_train.txt / dataset_test.txt: centre and world-to-camera q (w,x,y,z) in the NVM "
       "frame; q kept as written";

@@ -1,5 +1,7 @@
 #include "geomloss/datasets/seven_scenes.h"
 
+#include "folder_metadata.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -16,6 +18,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "geomloss/sfm/text_io.h"
+#include "geomloss/datasets/image_files.h"
 #include "geomloss/datasets/visibility.h"
 #include "geomloss/util/parallel_for.h"
 
@@ -106,19 +109,17 @@ fs::path frame_file(const Frame& f, const char* suffix) { return f.dir / (f.stem
 
 // A 16-bit depth image of the expected size; empty Mat when the file is missing.
 cv::Mat read_depth(const fs::path& path, const SevenScenesOptions& options) {
-  cv::Mat depth = cv::imread(path.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
-  if (depth.empty()) throw FormatError(path.string(), "cannot read the depth image");
+  const cv::Mat depth = decode_image(path, ImageColour::kAsStored, ImageSize{options.width, options.height});
   if (depth.type() != CV_16UC1) {
     throw FormatError(path.string(), "expected a 16-bit single-channel depth PNG (millimetres)");
   }
-  if (static_cast<std::uint64_t>(depth.cols) != options.width ||
-      static_cast<std::uint64_t>(depth.rows) != options.height) {
-    throw FormatError(path.string(), "depth image is " + std::to_string(depth.cols) + " x " +
-                                         std::to_string(depth.rows) + ", expected " +
-                                         std::to_string(options.width) + " x " +
-                                         std::to_string(options.height) + " (the camera options)");
-  }
   return depth;
+}
+
+// The colour image of a frame (for the points' colours); empty when the frame has none.
+cv::Mat read_colour(const fs::path& path, const SevenScenesOptions& options) {
+  if (!fs::exists(path)) return {};
+  return decode_image(path, ImageColour::kBgr, ImageSize{options.width, options.height});
 }
 
 bool parse_any_double(std::string_view f, double* out) {
@@ -208,11 +209,8 @@ ImportedScene read_seven_scenes(const fs::path& folder, const SevenScenesOptions
         "7-Scenes options: voxel size, strides, image size and focal lengths must be positive");
   }
   ImportedScene out;
+  out.metadata = detail::metric_folder_metadata(SourceFormat::kSevenScenes, folder, options.images_dir);
   DatasetMetadata& meta = out.metadata;
-  meta.source_format = SourceFormat::kSevenScenes;
-  meta.source_path = fs::absolute(folder).lexically_normal().string();
-  meta.units = "metres";
-  meta.images_dir = options.images_dir.empty() ? meta.source_path : options.images_dir;
 
   auto read_split = [&](const char* file) {
     const fs::path p = folder / file;
@@ -337,7 +335,7 @@ ImportedScene read_seven_scenes(const fs::path& folder, const SevenScenesOptions
       const Image& image = scene.images.at(f.image_id);
       const cv::Mat depth = read_depth(frame_file(f, ".depth.png"), options);
       cv::Mat colour;
-      if (options.colour) colour = cv::imread(frame_file(f, ".color.png").string(), cv::IMREAD_COLOR);
+      if (options.colour) colour = read_colour(frame_file(f, ".color.png"), options);
       const Eigen::Matrix3d r_wc = image.rotation().transpose();
       const Eigen::Vector3d c = image.centre();
       std::vector<Sample>& s = samples[k];

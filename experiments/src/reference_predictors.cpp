@@ -42,14 +42,8 @@ std::vector<evaluation::Prediction> mean_pose_predictions(const datasets::Datase
 
 evaluation::EvalInfo mean_pose_info(const datasets::Dataset& dataset, const std::string& scene,
                                     const std::string& split) {
-  evaluation::EvalInfo info;
-  info.method = "mean-pose";
-  info.method_label = "mean training pose";
-  info.scene = scene;
-  info.split = split;
-  info.settings = {{"dataset_dir", std::filesystem::absolute(dataset.dir).string()},
-                   {"predictor", "mean training pose"}};
-  return info;
+  return {"mean-pose", "mean training pose", scene, split, true,
+          {{"dataset_dir", std::filesystem::absolute(dataset.dir).string()}, {"predictor", "mean training pose"}}};
 }
 
 MapSource parse_map_source(const std::string& name) {
@@ -179,13 +173,7 @@ BaselineRun run_baseline(const datasets::Dataset& dataset, const std::string& sp
 
 evaluation::EvalInfo baseline_info(const std::string& scene, const std::string& split,
                                    const nlohmann::json& settings) {
-  evaluation::EvalInfo info;
-  info.method = "baseline";
-  info.method_label = "Active Search-style (SIFT + P3P)";
-  info.scene = scene;
-  info.split = split;
-  info.settings = settings;
-  return info;
+  return {"baseline", "Active Search-style (SIFT + P3P)", scene, split, true, settings};
 }
 
 }  // namespace geomloss::experiments

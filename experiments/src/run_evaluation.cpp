@@ -61,12 +61,7 @@ RunEvaluation evaluate_run(const std::filesystem::path& run_or_checkpoint, const
   settings["run_status"] = out.run_status;
   settings["eval_batch"] = options.batch;
   settings["eval_device"] = options.device;
-  out.info.method = m.method;
-  out.info.method_label = m.label;
-  out.info.scene = scene;
-  out.info.split = options.split;
-  out.info.converged = converged;
-  out.info.settings = std::move(settings);
+  out.info = {m.method, m.label, scene, options.split, converged, std::move(settings)};
   return out;
 }
 

@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include <opencv2/features2d.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include "geomloss/datasets/image_files.h"
 #include <opencv2/imgproc.hpp>
 
 namespace geomloss::localizer {
@@ -45,13 +45,8 @@ ImageFeatures detect_sift(const cv::Mat& gray, const SiftOptions& options) {
   return out;
 }
 
-cv::Mat load_gray(const std::filesystem::path& path) {
-  cv::Mat image = cv::imread(path.string(), cv::IMREAD_GRAYSCALE);
-  if (image.empty()) {
-    throw std::runtime_error(path.string() + ": cannot read the image (missing or not a "
-                             "format OpenCV decodes)");
-  }
-  return image;
+cv::Mat load_gray(const std::filesystem::path& path, const sfm::Camera& camera) {
+  return datasets::decode_image(path, datasets::ImageColour::kGray, datasets::camera_size(camera));
 }
 
 }  // namespace geomloss::localizer

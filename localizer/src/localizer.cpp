@@ -34,7 +34,7 @@ Localization Localizer::localize_file(const std::filesystem::path& image,
                                       const sfm::Camera& camera) const {
   const auto start = Clock::now();
   Localization result;
-  const ImageFeatures features = detect_sift(load_gray(image), options_.sift);
+  const ImageFeatures features = detect_sift(load_gray(image, camera), options_.sift);
   result.times.features_ms = ms_since(start);
   result = localize_features(features, camera, result);
   result.times.total_ms = ms_since(start);

@@ -108,7 +108,7 @@ Map map_by_triangulation(const sfm::Scene& scene, const std::vector<sfm::image_t
     v.t = image.t;
     v.centre = image.centre();
     v.K = sfm::pinhole_intrinsics(camera).pinhole();
-    ImageFeatures f = detect_sift(load_gray(image_path(image)), options.sift);
+    ImageFeatures f = detect_sift(load_gray(image_path(image), camera), options.sift);
     for (const Eigen::Vector2d& px : f.pixels) v.pixels.push_back(undistort_pixel(camera, px));
     v.descriptors = f.descriptors;
   });

@@ -14,7 +14,7 @@ Map map_from_keypoints(const sfm::Scene& scene, const std::vector<sfm::image_t>&
   const double r2 = options.radius_px * options.radius_px;
   for (std::size_t i = 0; i < train.size(); ++i) {
     const sfm::Image& image = scene.images.at(train[i]);
-    const ImageFeatures f = detect_sift(load_gray(image_path(image)), options.sift);
+    const ImageFeatures f = detect_sift(load_gray(image_path(image), scene.cameras.at(image.camera_id)), options.sift);
     // Keypoints sorted by x, so each observation scans only the ones within the radius in x.
     std::vector<std::size_t> by_x(f.pixels.size());
     for (std::size_t k = 0; k < by_x.size(); ++k) by_x[k] = k;

@@ -34,13 +34,32 @@ FileSource text_source(const std::string& path) {
   return s;
 }
 
+// The loop of every reader below: one record per data line (images: two lines), made by
+// parse(lines, records so far, source so far), which also checks the id is new; each record is
+// kept with the lines it spans, and the file's records then replace the scene's.
+template <typename Id, typename Record, typename Parse>
+void read_records(std::istream& in, const std::string& path, std::map<Id, Record>* out, FileSource* out_source,
+                  Parse parse) {
+  LineReader lines(in, path);
+  std::map<Id, Record> records;
+  FileSource source = text_source(path);
+  while (lines.next_data_line()) {
+    const std::uint64_t first_line = lines.line_number();
+    Record record = parse(lines, records, source);
+    source.records.push_back({record.id, first_line, lines.line_number()});
+    const Id id = record.id;
+    records.emplace(id, std::move(record));
+  }
+  if (in.bad()) lines.fail("read error");
+  *out = std::move(records);
+  *out_source = std::move(source);
+}
+
 }  // namespace
 
 void read_colmap_cameras_text(std::istream& in, const std::string& path, Scene& scene) {
-  LineReader lines(in, path);
-  std::map<camera_t, Camera> cameras;
-  FileSource source = text_source(path);
-  while (lines.next_data_line()) {
+  read_records(in, path, &scene.cameras, &scene.source.cameras, [](LineReader& lines, const auto& cameras,
+                                                                   const FileSource& source) {
     const TextFields f(lines);
     f.expect_at_least(4, "CAMERA_ID MODEL WIDTH HEIGHT PARAMS[]");
     Camera cam;
@@ -60,20 +79,14 @@ void read_colmap_cameras_text(std::istream& in, const std::string& path, Scene& 
     }
     cam.params.resize(n);
     for (std::size_t i = 0; i < n; ++i) cam.params[i] = f.to_finite_double(4 + i, "a camera parameter");
-    source.records.push_back({cam.id, lines.line_number(), lines.line_number()});
-    cameras.emplace(cam.id, std::move(cam));
-  }
-  if (in.bad()) lines.fail("read error");
-  scene.cameras = std::move(cameras);
-  scene.source.cameras = std::move(source);
+    return cam;
+  });
 }
 
 void read_colmap_images_text(std::istream& in, const std::string& path, Scene& scene) {
-  LineReader lines(in, path);
-  std::map<image_t, Image> images;
-  FileSource source = text_source(path);
   static const char* const kLayout = "IMAGE_ID QW QX QY QZ TX TY TZ CAMERA_ID NAME";
-  while (lines.next_data_line()) {
+  read_records(in, path, &scene.images, &scene.source.images, [&path](LineReader& lines, const auto& images,
+                                                                      const FileSource& source) {
     const TextFields f(lines);
     if (f.size() > 10) {
       f.fail("expected 10 fields (" + std::string(kLayout) + "), got " + std::to_string(f.size()) +
@@ -116,20 +129,14 @@ void read_colmap_images_text(std::istream& in, const std::string& path, Scene& s
         pt.point3D_id = p.to_uint64(3 * k + 2, "POINT3D_ID (or -1 for none)");
       }
     }
-    source.records.push_back({image.id, header_line, lines.line_number()});
-    images.emplace(image.id, std::move(image));
-  }
-  if (in.bad()) lines.fail("read error");
-  scene.images = std::move(images);
-  scene.source.images = std::move(source);
+    return image;
+  });
 }
 
 void read_colmap_points3D_text(std::istream& in, const std::string& path, Scene& scene) {
-  LineReader lines(in, path);
-  std::map<point3D_t, Point3D> points;
-  FileSource source = text_source(path);
   static const char* const kLayout = "POINT3D_ID X Y Z R G B ERROR TRACK[]";
-  while (lines.next_data_line()) {
+  read_records(in, path, &scene.points3D, &scene.source.points3D, [](LineReader& lines, const auto& points,
+                                                                     const FileSource& source) {
     const TextFields f(lines);
     f.expect_at_least(8, kLayout);
     if ((f.size() - 8) % 2 != 0) {
@@ -152,12 +159,8 @@ void read_colmap_points3D_text(std::istream& in, const std::string& path, Scene&
       pt.track[k].image_id = f.to_uint32(8 + 2 * k, "IMAGE_ID");
       pt.track[k].point2D_idx = f.to_uint32(9 + 2 * k, "POINT2D_IDX");
     }
-    source.records.push_back({pt.id, lines.line_number(), lines.line_number()});
-    points.emplace(pt.id, std::move(pt));
-  }
-  if (in.bad()) lines.fail("read error");
-  scene.points3D = std::move(points);
-  scene.source.points3D = std::move(source);
+    return pt;
+  });
 }
 
 // ---- writers: COLMAP 3.8's layout, header comments and number format ----

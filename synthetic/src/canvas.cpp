@@ -102,16 +102,20 @@ void Canvas::ring(double cx, double cy, double r_outer, double r_inner, const Co
   }
 }
 
+Canvas::TexelRange Canvas::texel_range(double x0, double y0, double x1, double y1) const {
+  return {std::max(0, static_cast<int>(std::floor(x0 * scale_x_))),
+          std::min(width_, static_cast<int>(std::ceil(x1 * scale_x_))),
+          std::max(0, static_cast<int>(std::floor(y0 * scale_y_))),
+          std::min(height_, static_cast<int>(std::ceil(y1 * scale_y_)))};
+}
+
 void Canvas::gradient(double x0, double y0, double x1, double y1, const Colour& top, const Colour& bottom) {
-  const int i0 = std::max(0, static_cast<int>(std::floor(x0 * scale_x_)));
-  const int i1 = std::min(width_, static_cast<int>(std::ceil(x1 * scale_x_)));
-  const int j0 = std::max(0, static_cast<int>(std::floor(y0 * scale_y_)));
-  const int j1 = std::min(height_, static_cast<int>(std::ceil(y1 * scale_y_)));
+  const TexelRange r = texel_range(x0, y0, x1, y1);
   const double h = std::max(1e-9, y1 - y0);
-  for (int j = j0; j < j1; ++j) {
+  for (int j = r.j0; j < r.j1; ++j) {
     const float t = clamp01(static_cast<float>(((j + 0.5) / scale_y_ - y0) / h));
     const Colour c = mix(top, bottom, t);
-    for (int i = i0; i < i1; ++i) {
+    for (int i = r.i0; i < r.i1; ++i) {
       float* p = texel(i, j);
       p[0] = c[0];
       p[1] = c[1];
@@ -122,39 +126,22 @@ void Canvas::gradient(double x0, double y0, double x1, double y1, const Colour& 
 
 void Canvas::noise(double x0, double y0, double x1, double y1, double scale_m, float amount, int octaves,
                    std::uint32_t seed) {
-  const int i0 = std::max(0, static_cast<int>(std::floor(x0 * scale_x_)));
-  const int i1 = std::min(width_, static_cast<int>(std::ceil(x1 * scale_x_)));
-  const int j0 = std::max(0, static_cast<int>(std::floor(y0 * scale_y_)));
-  const int j1 = std::min(height_, static_cast<int>(std::ceil(y1 * scale_y_)));
   const auto sc = static_cast<float>(scale_m);
-  for (int j = j0; j < j1; ++j) {
-    const auto y = static_cast<float>((j + 0.5) / scale_y_);
-    for (int i = i0; i < i1; ++i) {
-      const auto x = static_cast<float>((i + 0.5) / scale_x_);
-      const float m = 1.0f + amount * (2.0f * fbm(x, y, sc, octaves, seed) - 1.0f);
-      float* p = texel(i, j);
-      p[0] *= m;
-      p[1] *= m;
-      p[2] *= m;
-    }
-  }
+  for_each_texel(x0, y0, x1, y1, [&](float* p, float x, float y) {
+    const float m = 1.0f + amount * (2.0f * fbm(x, y, sc, octaves, seed) - 1.0f);
+    p[0] *= m;
+    p[1] *= m;
+    p[2] *= m;
+  });
 }
 
 void Canvas::stain(double x0, double y0, double x1, double y1, double scale_m, const Colour& tint,
                    float strength, std::uint32_t seed) {
-  const int i0 = std::max(0, static_cast<int>(std::floor(x0 * scale_x_)));
-  const int i1 = std::min(width_, static_cast<int>(std::ceil(x1 * scale_x_)));
-  const int j0 = std::max(0, static_cast<int>(std::floor(y0 * scale_y_)));
-  const int j1 = std::min(height_, static_cast<int>(std::ceil(y1 * scale_y_)));
   const auto sc = static_cast<float>(scale_m);
-  for (int j = j0; j < j1; ++j) {
-    const auto y = static_cast<float>((j + 0.5) / scale_y_);
-    for (int i = i0; i < i1; ++i) {
-      const auto x = static_cast<float>((i + 0.5) / scale_x_);
-      const float t = clamp01((fbm(x, y, sc, 3, seed) - 0.55f) * 5.0f) * strength;
-      if (t > 0) blend(texel(i, j), tint, t);
-    }
-  }
+  for_each_texel(x0, y0, x1, y1, [&](float* p, float x, float y) {
+    const float t = clamp01((fbm(x, y, sc, 3, seed) - 0.55f) * 5.0f) * strength;
+    if (t > 0) blend(p, tint, t);
+  });
 }
 
 void Canvas::bottom_grime(double h, float amount) {

@@ -51,6 +51,12 @@ EXTERNAL_LINKS = {
     "CLI11::CLI11": {"apps"},
 }
 RETIRED = ["sfm_io"]  # module folders that no longer exist
+# First path components of other projects' files that code and docs cite (COLMAP's
+# src/base/..., Ceres' examples/..., library headers, the shared folder beside the project).
+EXTERNAL_DOCS = {"src", "ceres", "torch", "ATen", "c10", "opencv2", "Eigen", "nlohmann", "fmt", "CLI", "gtest",
+                 "gmock", "benchmark", "rapidcheck", "..", "usr", "proc", "sys", "tmp", "pybind11", "torchvision",
+                 "csrc", "include",
+                 "demo-out", "build", "out"}  # what the build and the demo write
 
 SOURCE_EXT = (".h", ".hpp", ".cpp", ".cc")
 CODE_EXT = SOURCE_EXT + (".py", ".sh", ".cmake")
@@ -164,7 +170,7 @@ def check_links(root, problems):
                 problems.append(f"{rel}:{n}: warning flags outside cmake/GeomlossTargets.cmake")
 
 
-PATH_TOKEN = re.compile(r"(?<![\w./-])((?:[A-Za-z0-9_.-]+/)+[A-Za-z0-9_.-]*[A-Za-z0-9_])")
+PATH_TOKEN = re.compile(r"(?<![\w./${}-])((?:[A-Za-z0-9_.-]+/)+[A-Za-z0-9_.-]*[A-Za-z0-9_])")
 
 
 def check_references(root, problems):
@@ -203,6 +209,10 @@ def check_references(root, problems):
                         candidates.append(os.path.join(root, "libgeomloss", "include", "geomloss", rest))
                 elif first == "geomloss" and re.search(r"\.(h|hpp)$", token):
                     candidates += [os.path.join(r, token) for r in include_roots]
+                elif re.search(r"\.(md|h|hpp|cpp|py|sh|cmake)$", token) and first not in EXTERNAL_DOCS:
+                    # A repository file named from somewhere else (notes/x.md): beside the file,
+                    # or at the root.
+                    candidates += [os.path.join(root, os.path.dirname(rel), token), os.path.join(root, token)]
                 else:
                     continue
                 if not any(os.path.exists(c) for c in candidates):

@@ -19,3 +19,9 @@ endforeach()
 
 # Inputs the fuzzers found, kept as regressions: every reader a dataset import runs.
 geomloss_add_test(datasets_fuzz_regressions_test SOURCES fuzz_regressions_test.cpp LIBS ${DATASETS_TEST_LIBS})
+
+# Photos decoded as stored, at the camera's size (image_files.h); one real photo when
+# GEOMLOSS_REALDATA is set.
+geomloss_add_test(datasets_image_files_test SOURCES image_files_test.cpp
+                  LIBS ${DATASETS_TEST_LIBS} opencv_core opencv_imgcodecs LABELS realdata)
+target_include_directories(datasets_image_files_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

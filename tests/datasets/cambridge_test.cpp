@@ -28,11 +28,7 @@ namespace fs = std::filesystem;
 
 using geomloss::testing::TempDir;
 
-void write_text(const fs::path& p, const std::string& s) {
-  fs::create_directories(p.parent_path());
-  std::ofstream out(p, std::ios::binary);
-  out << s;
-}
+void write_text(const fs::path& p, const std::string& s) { geomloss::testing::write_file(p, s); }
 
 TEST(sfm_cambridge, ImageNames) {
   EXPECT_EQ(cambridge_image_name("seq1/frame00001.png", "KingsCollege"), "seq1/frame00001.png");

@@ -25,10 +25,7 @@ namespace fs = std::filesystem;
 
 using geomloss::testing::TempDir;
 
-void write_text(const fs::path& p, const std::string& s) {
-  std::ofstream out(p, std::ios::binary);
-  out << s;
-}
+void write_text(const fs::path& p, const std::string& s) { geomloss::testing::write_file(p, s); }
 
 std::string read_text(const fs::path& p) { return testing::read_file_bytes(p); }
 
@@ -311,18 +308,7 @@ TEST(sfm_dataset, ImageSizeFromPngAndJpegHeaders) {
   EXPECT_FALSE(read_image_size(tmp.path() / "missing.png").has_value());
 }
 
-class sfm_dataset_realdata : public ::testing::TestWithParam<const char*> {
- protected:
-  void SetUp() override {
-    const char* root = std::getenv("GEOMLOSS_REALDATA");
-    if (root == nullptr || *root == '\0') {
-      GTEST_SKIP() << "GEOMLOSS_REALDATA is not set (e.g. ../shared/realdata): real-data tests skipped";
-    }
-    set_ = fs::path(root) / GetParam();
-    if (!fs::is_directory(set_)) GTEST_SKIP() << set_ << " does not exist";
-  }
-  fs::path set_;
-};
+class sfm_dataset_realdata : public geomloss::testing::RealdataSetTest {};
 
 TEST_P(sfm_dataset_realdata, ImportsAndReadsBackTheSamePoses) {
   const Scene scene = read_colmap_model(set_ / "bin");

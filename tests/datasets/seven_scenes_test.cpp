@@ -29,11 +29,7 @@ namespace fs = std::filesystem;
 
 using geomloss::testing::TempDir;
 
-void write_text(const fs::path& p, const std::string& s) {
-  fs::create_directories(p.parent_path());
-  std::ofstream out(p, std::ios::binary);
-  out << s;
-}
+void write_text(const fs::path& p, const std::string& s) { geomloss::testing::write_file(p, s); }
 
 constexpr int kW = 64, kH = 48;
 constexpr double kF = 50, kCx = 32, kCy = 24;
@@ -346,7 +342,7 @@ TEST(sfm_sevenscenes, ErrorsNameFileAndLine) {
     const FormatError e = error_of([](const fs::path& d) {
       cv::imwrite((d / "seq-02" / "frame-000000.depth.png").string(), cv::Mat(10, 10, CV_16UC1, cv::Scalar(3)));
     });
-    EXPECT_NE(e.detail().find("expected 64 x 48"), std::string::npos) << e.what();
+    EXPECT_NE(e.detail().find("is 10 x 10 pixels as stored, but its camera is 64 x 48"), std::string::npos) << e.what();
   }
 }
 

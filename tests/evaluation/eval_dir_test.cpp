@@ -21,10 +21,7 @@ using testing::read_file_bytes;
 using testing::prediction_for;
 using testing::TempDir;
 
-void write_text(const fs::path& p, const std::string& s) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << s;
-}
+void write_text(const fs::path& p, const std::string& s) { geomloss::testing::write_file(p, s); }
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;

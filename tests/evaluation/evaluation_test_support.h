@@ -90,14 +90,7 @@ inline Prediction prediction_for(const datasets::Dataset& dataset, const std::st
 inline EvalInfo make_info(const std::string& method, const std::string& label,
                           const std::string& scene = "fixture", bool converged = true,
                           nlohmann::json settings = nlohmann::json::object()) {
-  EvalInfo info;
-  info.method = method;
-  info.method_label = label;
-  info.scene = scene;
-  info.split = "test";
-  info.converged = converged;
-  info.settings = std::move(settings);
-  return info;
+  return {method, label, scene, "test", converged, std::move(settings)};
 }
 
 }  // namespace geomloss::evaluation::testing

@@ -20,6 +20,7 @@
 #include "geomloss/quaternion.h"
 #include "geomloss/sfm/bundler_io.h"
 #include "geomloss/sfm/colmap_io.h"
+#include "geomloss/testing/prefixes.h"
 #include "geomloss/testing/scenes.h"
 
 namespace geomloss::sfm {
@@ -292,15 +293,7 @@ TEST(sfm_bundler_io, BadHeaderAndCounts) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
 }
 
-class PipeBuf : public std::streambuf {
- public:
-  explicit PipeBuf(std::string data) : data_(std::move(data)) {
-    setg(data_.data(), data_.data(), data_.data() + data_.size());
-  }
-
- private:
-  std::string data_;
-};
+using geomloss::testing::PipeBuf;
 
 // On a stream that cannot seek, the counts cannot be checked first; reading stops where the
 // data ends, without having allocated for the claim.
@@ -366,22 +359,12 @@ TEST(sfm_bundler_io, TruncationSweep) {
   const HandMade h;
   const std::string text = h.bundle;
   ASSERT_EQ(parse_by_index(text).scene.points3D.size(), 2u);
-  std::size_t parsed = 0, failed = 0;
-  for (std::size_t n = 0; n <= text.size(); ++n) {
-    try {
-      const BundlerModel m = parse_by_index(text.substr(0, n));
-      EXPECT_NO_THROW(check_consistency(m.scene)) << n;
-      ++parsed;
-    } catch (const FormatError& e) {
-      EXPECT_EQ(e.path(), "mem/bundle.out");
-      EXPECT_GE(e.position(), 1u);
-      ++failed;
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << "prefix of " << n << " bytes: unexpected " << e.what();
-    }
-  }
-  EXPECT_GT(parsed, 0u);
-  EXPECT_GT(failed, text.size() / 2);
+  const auto outcomes = testing::sweep_prefixes(text, "mem/bundle.out", [](const std::string& prefix, std::size_t n) {
+    const BundlerModel m = parse_by_index(prefix);
+    EXPECT_NO_THROW(check_consistency(m.scene)) << n;
+  });
+  EXPECT_GT(outcomes.parsed, 0u);
+  EXPECT_GT(outcomes.failed, text.size() / 2);
 }
 
 // ---- real files ----

@@ -20,6 +20,7 @@
 #include "geomloss/quaternion.h"
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/sfm/nvm_io.h"
+#include "geomloss/testing/prefixes.h"
 #include "geomloss/testing/scenes.h"
 
 namespace geomloss::sfm {
@@ -334,15 +335,7 @@ TEST(sfm_nvm_io, HugeCountsFailFast) {
 
 // A stream that cannot seek (a pipe): the count cannot be checked first, and reading stops
 // at the end of the data without having allocated for the claim.
-class PipeBuf : public std::streambuf {
- public:
-  explicit PipeBuf(std::string data) : data_(std::move(data)) {
-    setg(data_.data(), data_.data(), data_.data() + data_.size());
-  }
-
- private:
-  std::string data_;
-};
+using geomloss::testing::PipeBuf;
 
 TEST(sfm_nvm_io, HugeCountsOnAPipe) {
   PipeBuf buf("NVM_V3\n4000000000\n" + std::string(kCam) + std::string(kCam));
@@ -430,23 +423,12 @@ TEST(sfm_nvm_io, TruncationSweep) {
       "2\r\n0.5 0.25 1 10 20 30 2 0 7 12.5 -3.25 1 9 -1 2\r\n-1 0 4 255 0 1 1 1 3 100 50\r\n"
       "1\r\nd.jpg 1 1 0 0 0 0 0 0 0 0\r\n0\r\n0\r\n#ply\r\n1 0\r\n";
   ASSERT_EQ(parse(text).models.size(), 2u);
-  std::size_t parsed = 0, failed = 0;
-  for (std::size_t n = 0; n <= text.size(); ++n) {
-    const std::string prefix = text.substr(0, n);
-    try {
-      const NvmFile file = parse(prefix);
-      for (const NvmModel& m : file.models) EXPECT_NO_THROW(check_consistency(m.scene)) << n;
-      ++parsed;
-    } catch (const FormatError& e) {
-      EXPECT_EQ(e.path(), "mem/model.nvm");
-      EXPECT_GE(e.position(), 1u);
-      ++failed;
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << "prefix of " << n << " bytes: unexpected " << e.what();
-    }
-  }
-  EXPECT_GT(parsed, 0u);
-  EXPECT_GT(failed, text.size() / 2);
+  const auto outcomes = testing::sweep_prefixes(text, "mem/model.nvm", [](const std::string& prefix, std::size_t n) {
+    const NvmFile file = parse(prefix);
+    for (const NvmModel& m : file.models) EXPECT_NO_THROW(check_consistency(m.scene)) << n;
+  });
+  EXPECT_GT(outcomes.parsed, 0u);
+  EXPECT_GT(outcomes.failed, text.size() / 2);
 }
 
 // ---- real files ----

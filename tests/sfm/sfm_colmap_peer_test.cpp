@@ -60,40 +60,7 @@ class sfm_colmap_peer : public ::testing::Test {
 };
 
 // Same cameras, observations and tracks exactly; rotations and centres to 1e-9 relative.
-void expect_agree(const Scene& ours, const Scene& theirs) {
-  ASSERT_EQ(ours.cameras.size(), theirs.cameras.size());
-  for (const auto& [id, c] : ours.cameras) {
-    ASSERT_EQ(theirs.cameras.count(id), 1u) << "camera " << id;
-    const Camera& d = theirs.cameras.at(id);
-    EXPECT_EQ(c.model, d.model) << "camera " << id;
-    EXPECT_EQ(c.width, d.width);
-    EXPECT_EQ(c.height, d.height);
-    EXPECT_EQ(c.params, d.params) << "camera " << id;
-  }
-  ASSERT_EQ(ours.images.size(), theirs.images.size());
-  for (const auto& [id, a] : ours.images) {
-    ASSERT_EQ(theirs.images.count(id), 1u) << "image " << id;
-    const Image& b = theirs.images.at(id);
-    EXPECT_EQ(a.name, b.name);
-    EXPECT_EQ(a.camera_id, b.camera_id);
-    EXPECT_LE((a.rotation() - b.rotation()).norm(), 1e-9) << "image " << id;
-    EXPECT_LE((a.centre() - b.centre()).norm(), 1e-9 * std::max(1.0, a.centre().norm())) << "image " << id;
-    ASSERT_EQ(a.points2D.size(), b.points2D.size());
-    for (std::size_t j = 0; j < a.points2D.size(); ++j) {
-      EXPECT_EQ(a.points2D[j].xy, b.points2D[j].xy) << "image " << id << " point2D " << j;
-      EXPECT_EQ(a.points2D[j].point3D_id, b.points2D[j].point3D_id) << "image " << id << " point2D " << j;
-    }
-  }
-  ASSERT_EQ(ours.points3D.size(), theirs.points3D.size());
-  for (const auto& [id, p] : ours.points3D) {
-    ASSERT_EQ(theirs.points3D.count(id), 1u) << "point3D " << id;
-    const Point3D& q = theirs.points3D.at(id);
-    EXPECT_EQ(p.xyz, q.xyz);
-    EXPECT_EQ(p.rgb, q.rgb);
-    EXPECT_EQ(p.error, q.error);
-    EXPECT_EQ(p.track, q.track) << "point3D " << id;
-  }
-}
+void expect_agree(const Scene& ours, const Scene& theirs) { testing::expect_same_content(ours, theirs, 1e-9); }
 
 void expect_files_equal_ours(const Scene& ours, ColmapFormat format, const fs::path& colmap_dir) {
   const auto bytes = testing::write_model_bytes(ours, format, {IdOrder::kColmap});

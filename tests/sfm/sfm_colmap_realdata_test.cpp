@@ -16,18 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::read_file_bytes;
 
-class sfm_colmap_realdata : public ::testing::TestWithParam<const char*> {
- protected:
-  void SetUp() override {
-    const char* root = std::getenv("GEOMLOSS_REALDATA");
-    if (root == nullptr || *root == '\0') {
-      GTEST_SKIP() << "GEOMLOSS_REALDATA is not set (e.g. ../shared/realdata): real-data tests skipped";
-    }
-    set_ = fs::path(root) / GetParam();
-    if (!fs::is_directory(set_)) GTEST_SKIP() << set_ << " does not exist";
-  }
-  fs::path set_;
-};
+class sfm_colmap_realdata : public geomloss::testing::RealdataSetTest {};
 
 TEST_P(sfm_colmap_realdata, BinAndTxtAgreeExactly) {
   const Scene bin = read_colmap_model(set_ / "bin");

@@ -12,6 +12,7 @@
 #include <string>
 #include <thread>
 
+#include "geomloss/datasets/image_files.h"
 #include "geomloss/trainers/image_preparation.h"
 #include "geomloss/util/hashing.h"
 
@@ -79,7 +80,9 @@ struct BatchLoader::State {
       if (cache[index]) return cache[index];
     }
     auto image = std::make_shared<const RgbImage>(
-        resize_shortest_side(read_rgb(samples[index].path), options.resize));
+        resize_shortest_side(read_rgb(samples[index].path, datasets::known_size(samples[index].intrinsics.width,
+                                                                                 samples[index].intrinsics.height)),
+                             options.resize));
     const std::size_t bytes = image->rgb.size();
     std::lock_guard<std::mutex> lock(cache_mutex);
     if (!cache[index] && cache_bytes + bytes <= options.cache_mib * (std::size_t{1} << 20)) {

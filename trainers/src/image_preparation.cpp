@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include <opencv2/imgcodecs.hpp>
+#include "geomloss/datasets/image_files.h"
 #include <opencv2/imgproc.hpp>
 
 namespace geomloss::trainers {
@@ -70,12 +70,8 @@ sfm::PinholeIntrinsics crop_intrinsics(const sfm::PinholeIntrinsics& k, const Cr
 
 // --- pixels ---------------------------------------------------------------------------------
 
-RgbImage read_rgb(const std::filesystem::path& path) {
-  const cv::Mat bgr = cv::imread(path.string(), cv::IMREAD_COLOR);
-  if (bgr.empty()) {
-    throw std::runtime_error(path.string() + ": cannot read or decode the image" +
-                             (std::filesystem::exists(path) ? "" : " (no such file)"));
-  }
+RgbImage read_rgb(const std::filesystem::path& path, const std::optional<datasets::ImageSize>& expected) {
+  const cv::Mat bgr = datasets::decode_image(path, datasets::ImageColour::kBgr, expected);
   RgbImage out;
   out.width = bgr.cols;
   out.height = bgr.rows;

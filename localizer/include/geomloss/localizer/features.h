@@ -15,6 +15,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "geomloss/sfm/scene.h"
+
 namespace geomloss::localizer {
 
 inline constexpr int kDescriptorSize = 128;
@@ -75,8 +77,8 @@ ImageFeatures detect_sift(const cv::Mat& gray, const SiftOptions& options = {});
 // round, clamp to 255. Input: CV_32F rows of raw SIFT (OpenCV's); output CV_32F.
 cv::Mat to_colmap_root_sift(const cv::Mat& sift);
 
-// The image as 8-bit grey. Throws std::runtime_error naming the file when it cannot be read
-// or decoded.
-cv::Mat load_gray(const std::filesystem::path& path);
+// The image of `camera` as 8-bit grey, read as stored (datasets/image_files.h). sfm::FormatError
+// naming the file when it cannot be read or decoded, is truncated, or is not the camera's size.
+cv::Mat load_gray(const std::filesystem::path& path, const sfm::Camera& camera);
 
 }  // namespace geomloss::localizer

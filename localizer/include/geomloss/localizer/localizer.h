@@ -62,7 +62,8 @@ class Localizer {
 
   // `camera`: the query's intrinsics (its pixels are undistorted with them).
   Localization localize(const cv::Mat& gray, const sfm::Camera& camera) const;
-  // Reads the image (load_gray; its time counts as features). Throws on an unreadable file.
+  // Reads the image (load_gray: as stored, at the camera's size; its time counts as features).
+  // Throws sfm::FormatError naming the file on an unreadable, truncated or wrongly sized image.
   Localization localize_file(const std::filesystem::path& image, const sfm::Camera& camera) const;
 
  private:

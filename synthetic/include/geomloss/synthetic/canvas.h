@@ -75,6 +75,21 @@ class Canvas {
   void poster(double x0, double y0, double x1, double y1);
 
  private:
+  // The texels of the rectangle [x0, x1) x [y0, y1) (metres), clipped to the canvas.
+  struct TexelRange {
+    int i0, i1, j0, j1;
+  };
+  TexelRange texel_range(double x0, double y0, double x1, double y1) const;
+  // fn(texel, x, y) for every texel of the rectangle, (x, y) its centre in metres.
+  template <typename Fn>
+  void for_each_texel(double x0, double y0, double x1, double y1, Fn&& fn) {
+    const TexelRange r = texel_range(x0, y0, x1, y1);
+    for (int j = r.j0; j < r.j1; ++j) {
+      const auto y = static_cast<float>((j + 0.5) / scale_y_);
+      for (int i = r.i0; i < r.i1; ++i) fn(texel(i, j), static_cast<float>((i + 0.5) / scale_x_), y);
+    }
+  }
+
   int width_, height_;
   double width_m_, height_m_, scale_x_, scale_y_;
   std::uint64_t seed_;

@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include <torch/types.h>
@@ -46,9 +48,11 @@ struct RgbImage {
   std::vector<std::uint8_t> rgb;
 };
 
-// Reads an image file (any format OpenCV reads) as RGB. std::runtime_error naming the file
-// when it cannot be read or decoded.
-RgbImage read_rgb(const std::filesystem::path& path);
+// Reads an image file as stored (datasets/image_files.h: EXIF orientation ignored) as RGB.
+// sfm::FormatError naming the file when it cannot be read or decoded, is truncated, or is not
+// expected_size (width, height) when that is given.
+RgbImage read_rgb(const std::filesystem::path& path,
+                  const std::optional<std::pair<std::uint64_t, std::uint64_t>>& expected_size = std::nullopt);
 
 // The shortest-side resize (area averaging when shrinking, bilinear when enlarging).
 RgbImage resize_shortest_side(const RgbImage& image, int shortest);

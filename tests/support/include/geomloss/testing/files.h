@@ -44,6 +44,26 @@ inline std::string read_file_bytes(const std::filesystem::path& path) {
   return ss.str();
 }
 
+// Writes `bytes` to `path` (its folder created, the file replaced).
+inline void write_file(const std::filesystem::path& path, const std::string& bytes) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << bytes;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+// A stream buffer that cannot seek, as a pipe: readers cannot check counts against the bytes
+// left first.
+class PipeBuf : public std::streambuf {
+ public:
+  explicit PipeBuf(std::string data) : data_(std::move(data)) {
+    setg(data_.data(), data_.data(), data_.data() + data_.size());
+  }
+
+ private:
+  std::string data_;
+};
+
 // Empty when equal; else the first differing offset with a little context.
 inline std::string first_difference(const std::string& a, const std::string& b) {
   if (a == b) return {};

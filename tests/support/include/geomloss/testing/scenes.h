@@ -139,8 +139,9 @@ inline Scene read_model_bytes(const ModelBytes& bytes, ColmapFormat format,
   return read_colmap(format, c, i, p, folder);
 }
 
-// Exact equality of the content (not of scene.source).
-inline void expect_same_content(const Scene& a, const Scene& b) {
+// Equality of the content (not of scene.source): exact, or with pose_tolerance > 0 rotations
+// and centres to that relative tolerance (a peer that stores poses its own way).
+inline void expect_same_content(const Scene& a, const Scene& b, double pose_tolerance = 0) {
   ASSERT_EQ(a.cameras.size(), b.cameras.size());
   for (const auto& [id, ca] : a.cameras) {
     ASSERT_EQ(b.cameras.count(id), 1u) << "camera " << id;
@@ -156,8 +157,14 @@ inline void expect_same_content(const Scene& a, const Scene& b) {
     const Image& ib = b.images.at(id);
     EXPECT_EQ(ia.name, ib.name);
     EXPECT_EQ(ia.camera_id, ib.camera_id);
-    EXPECT_EQ(ia.q, ib.q) << "image " << id;
-    EXPECT_EQ(ia.t, ib.t) << "image " << id;
+    if (pose_tolerance == 0) {
+      EXPECT_EQ(ia.q, ib.q) << "image " << id;
+      EXPECT_EQ(ia.t, ib.t) << "image " << id;
+    } else {
+      EXPECT_LE((ia.rotation() - ib.rotation()).norm(), pose_tolerance) << "image " << id;
+      EXPECT_LE((ia.centre() - ib.centre()).norm(), pose_tolerance * std::max(1.0, ia.centre().norm()))
+          << "image " << id;
+    }
     ASSERT_EQ(ia.points2D.size(), ib.points2D.size()) << "image " << id;
     for (std::size_t j = 0; j < ia.points2D.size(); ++j) {
       EXPECT_EQ(ia.points2D[j].xy, ib.points2D[j].xy) << "image " << id << " obs " << j;
