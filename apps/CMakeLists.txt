@@ -13,6 +13,8 @@ add_library(geomloss_commands OBJECT
   localize_command.cpp
   sibling_binary.cpp
   torch_commands.cpp
+  experiment_command.cpp
+  sweep_beta_command.cpp
 )
 target_link_libraries(geomloss_commands PUBLIC geomloss::sfm geomloss::datasets geomloss::synthetic geomloss::experiments
                       geomloss::evaluation geomloss::localizer CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
@@ -23,7 +25,7 @@ geomloss_add_executable(geomloss SOURCES main.cpp LIBS geomloss_commands)
 # The training commands need LibTorch (GEOMLOSS_WITH_TORCH).
 if(TARGET geomloss_trainers)
   geomloss_add_executable(geomloss-torch
-    SOURCES main.cpp train_command.cpp eval_command.cpp demo_command.cpp sweep_beta_command.cpp
+    SOURCES main.cpp train_command.cpp eval_command.cpp pretrain_command.cpp
     LIBS geomloss_commands geomloss::experiments_runs geomloss::util)
   target_compile_definitions(geomloss-torch PRIVATE GEOMLOSS_TORCH_BINARY GEOMLOSS_HAVE_TRAINERS)
   target_compile_definitions(geomloss PRIVATE GEOMLOSS_HAVE_TRAINERS)

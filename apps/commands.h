@@ -15,6 +15,8 @@ void add_localize_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
+void add_experiment_command(CLI::App& app);
+void add_pretrain_command(CLI::App& app);
 void add_sweep_beta_command(CLI::App& app);
 
 }  // namespace geomloss::apps

@@ -21,11 +21,12 @@ namespace ev = geomloss::evaluation;
 namespace ex = geomloss::experiments;
 
 struct EvalOptions {
-  std::string data, run, out, split = "test", device = "cpu", scene;
+  std::string data, run, out, split = "test", device = "cpu", scene, label;
   int batch = 1;
   int threads = 0;
   bool quiet = false;
   bool mean_pose = false;
+  bool allow_other_dataset = false;
 };
 
 void run_eval(const EvalOptions& o) {
@@ -47,12 +48,14 @@ void run_eval(const EvalOptions& o) {
   options.split = o.split;
   options.batch = o.batch;
   options.device = o.device;
+  options.allow_other_dataset = o.allow_other_dataset;
   options.progress = [&](std::size_t done, std::size_t total) {
     if (o.quiet) return;
     if (!bar) bar = std::make_unique<ProgressLine>("eval", "predicted", "images", "img/s", total);
     bar->update(done);
   };
-  const ex::RunEvaluation r = ex::evaluate_run(o.run, dataset, scene, options);
+  ex::RunEvaluation r = ex::evaluate_run(o.run, dataset, scene, options);
+  if (!o.label.empty()) r.info.method_label = o.label;
   if (bar) bar->finish();
   ev::write_eval_dir(o.out, dataset, r.predictions, r.info, r.images_per_s);
 
@@ -87,6 +90,10 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--device", o->device, "cpu, or cuda[:N] with a CUDA build of LibTorch")->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads for the network (0: LibTorch's default)")->capture_default_str();
   cmd->add_option("--scene", o->scene, "Scene name for the tables (default: the dataset folder's name)");
+  cmd->add_option("--label", o->label, "Row label for the tables (default: from the run's loss, e.g. 'beta = 500')");
+  cmd->add_flag("--allow-other-dataset", o->allow_other_dataset,
+                "Evaluate a run trained on a dataset with another fingerprint (other images, labels or split); "
+                "refused otherwise");
   cmd->add_flag("--quiet", o->quiet, "No progress line");
   cmd->callback([o] { run_eval(*o); });
 }

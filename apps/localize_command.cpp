@@ -37,10 +37,32 @@ struct LocalizeOptions {
   int max_features = gl::SiftOptions().max_features;
   int threads = 0;
   bool quiet = false;
+  bool retrieval = false;
 };
+
+// `--retrieval`: the pose of the most similar training image instead of the SIFT baseline.
+void run_retrieval(const LocalizeOptions& o, const datasets::Dataset& dataset) {
+  const ex::RetrievalRun run = ex::run_retrieval(dataset, o.split);
+  double total_ms = 0;
+  for (const auto& p : run.predictions) total_ms += p.inference_ms;
+  const std::size_t n = run.predictions.size();
+  const double images_per_s = total_ms > 0 ? 1000.0 * n / total_ms : 0.0;
+  const std::string scene = o.scene.empty() ? datasets::dataset_name(o.data) : o.scene;
+  evaluation::write_eval_dir(o.out, dataset, run.predictions, ex::retrieval_info(dataset, scene, o.split, run.settings),
+                             images_per_s);
+  const evaluation::EvalSummary s = evaluation::summarize(evaluation::results_against_labels(dataset, run.predictions));
+  std::cout << fmt::format("geomloss localize --retrieval: {} {} images against {} training images; wrote {}\n", n,
+                           o.split, dataset.train.size(), o.out);
+  std::cout << fmt::format("  median error {:.4g} m, {:.4g} deg; {:.2f} ms per image\n", s.median_position_m,
+                           s.median_rotation_deg, n ? total_ms / n : 0.0);
+}
 
 void run_localize(const LocalizeOptions& o) {
   const datasets::Dataset dataset = datasets::read_dataset(o.data);
+  if (o.retrieval) {
+    run_retrieval(o, dataset);
+    return;
+  }
   ex::BaselineOptions b;
   b.map = ex::parse_map_source(o.map);
   b.database = o.database;
@@ -71,7 +93,7 @@ void run_localize(const LocalizeOptions& o) {
   const std::size_t n = run.predictions.size();
   const double images_per_s = run.total_ms > 0 ? 1000.0 * n / run.total_ms : 0.0;
   const std::string scene = o.scene.empty() ? datasets::dataset_name(o.data) : o.scene;
-  evaluation::write_eval_dir(o.out, dataset, run.predictions, ex::baseline_info(scene, o.split, run.settings),
+  evaluation::write_eval_dir(o.out, dataset, run.predictions, ex::baseline_info(dataset, scene, o.split, run.settings),
                              images_per_s);
 
   const evaluation::EvalSummary s = evaluation::summarize(evaluation::results_against_labels(dataset, run.predictions));
@@ -114,6 +136,9 @@ void add_localize_command(CLI::App& app) {
   cmd->add_option("--max-features", o->max_features, "SIFT features per image (strongest kept)")->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads for the map's SIFT (<= 0: all cores)")->capture_default_str();
   cmd->add_option("--scene", o->scene, "Scene name for the tables (default: the dataset folder's name)");
+  cmd->add_flag("--retrieval", o->retrieval,
+                "Image retrieval instead of the SIFT baseline: each image takes the pose of its most similar "
+                "training image (tiny-image descriptors, cosine similarity)");
   cmd->add_flag("--quiet", o->quiet, "No progress on stderr");
   cmd->callback([o] { run_localize(*o); });
 }

@@ -28,11 +28,13 @@ int main(int argc, char** argv) {
   geomloss::apps::add_synth_command(app);
   geomloss::apps::add_tables_command(app);
   geomloss::apps::add_localize_command(app);
+  geomloss::apps::add_experiment_command(app);
+  geomloss::apps::add_demo_command(app);
+  geomloss::apps::add_sweep_beta_command(app);
 #if defined(GEOMLOSS_TORCH_BINARY)
   geomloss::apps::add_train_command(app);
   geomloss::apps::add_eval_command(app);
-  geomloss::apps::add_demo_command(app);
-  geomloss::apps::add_sweep_beta_command(app);
+  geomloss::apps::add_pretrain_command(app);
 #elif defined(GEOMLOSS_HAVE_TRAINERS)
   geomloss::apps::add_torch_command_listing(app);
 #endif

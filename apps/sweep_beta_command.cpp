@@ -8,7 +8,6 @@
 #include "commands.h"
 #include "geomloss/experiments/beta_sweep.h"
 #include "sibling_binary.h"
-#include "torch_commands.h"
 
 namespace geomloss::apps {
 namespace {
@@ -37,7 +36,8 @@ void run_sweep(SweepCliOptions& o) {
 void add_sweep_beta_command(CLI::App& app) {
   auto o = std::make_shared<SweepCliOptions>();
   experiments::BetaSweepOptions& s = o->sweep;
-  CLI::App* cmd = app.add_subcommand("sweep-beta", torch_command_description("sweep-beta"));
+  CLI::App* cmd = app.add_subcommand(
+      "sweep-beta", "Train and evaluate one beta-loss run per beta and plot the errors against beta (paper Figure 2)");
   cmd->add_option("--data", o->data, "Dataset directory")->required();
   cmd->add_option("--out", o->out, "Sweep directory (runs/, evals/, beta_sweep.png/.svg)")->required();
   cmd->add_option("--betas", o->betas, "Comma-separated betas")->capture_default_str();

@@ -10,13 +10,12 @@
 
 namespace geomloss::apps {
 
-const TorchCommand kTorchCommands[4] = {
+const TorchCommand kTorchCommands[3] = {
     {"train", "Train or fine-tune PoseNet on a dataset directory with the paper's losses (docs/training.md)"},
     {"eval", "Evaluate a trained run on a dataset split (docs/evaluation.md)"},
-    {"demo",
-     "The paper's experiment on the embedded synthetic scenes: synthesise, train every loss, evaluate, run the "
-     "baseline, write DIR/index.md and DIR/index.html (docs/reproducing.md)"},
-    {"sweep-beta", "Train and evaluate one beta-loss run per beta and plot the errors against beta (paper Figure 2)"},
+    {"pretrain",
+     "Learn backbone weights on other scenes for `train --pretrained` (pose regression, one head per dataset; "
+     "docs/training.md)"},
 };
 
 const char* torch_command_description(const std::string& name) {
@@ -51,8 +50,8 @@ std::string exec_torch_binary(char** argv) {
   ::execv(binary.c_str(), argv);
   const int err = errno;
   return "'" + std::string(argv[1]) + "' is run by " + binary + ", which " +
-         (err == ENOENT ? std::string("does not exist (a build without LibTorch has no train, eval, demo or "
-                                      "sweep-beta)")
+         (err == ENOENT ? std::string("does not exist (a build without LibTorch has no train, eval or "
+                                      "pretrain)")
                         : "cannot be started: " + std::string(std::strerror(err)));
 }
 

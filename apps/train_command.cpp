@@ -81,8 +81,11 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--init", s.init, "Start from this run directory or checkpoint (fine-tuning)");
   cmd->add_flag("--two-step", s.two_step,
-                "With --loss reprojection: train sigma for the iterations, then fine-tune with reprojection for "
-                "as many again (paper 5.2)");
+                "With --loss reprojection: train sigma for --iterations, then fine-tune with reprojection for "
+                "--finetune-iterations (the paper's two-step scheme)");
+  cmd->add_option("--finetune-iterations", s.finetune_iterations,
+                  "With --two-step: iterations of the reprojection stage (0: as many as --iterations)")
+      ->capture_default_str();
   cmd->add_option("--backbone", s.backbone, "googlenet, resnet18, resnet34 or compact (fast on CPUs)")
       ->check(CLI::IsMember({"googlenet", "resnet18", "resnet34", "compact"}))
       ->capture_default_str();
@@ -90,11 +93,27 @@ void add_train_command(CLI::App& app) {
                   "Backbone weights (scripts/export_torchvision_weights.py; docs/training.md)");
   cmd->add_option("--batch", s.batch, "Images per batch")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--lr", s.lr, "Adam learning rate")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--s-lr", s.s_lr,
+                  "Sigma: Adam rate of the log variances s_x, s_q (0: --lr, the paper's shared rate; Adam moves "
+                  "them about this much per step)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   auto* iterations = cmd->add_option("--iterations", s.iterations, "Iterations (per stage with --two-step)")
                          ->check(CLI::PositiveNumber);
   auto* epochs = cmd->add_option("--epochs", s.epochs, "Epochs, when --iterations is not given")
                      ->check(CLI::PositiveNumber);
   iterations->excludes(epochs);
+  cmd->add_flag("--until-converged", s.until_converged,
+                "Stop each stage once the smoothed training loss stops falling (--patience, --min-improvement); "
+                "--iterations / --epochs are then the cap");
+  cmd->add_option("--patience", s.patience,
+                  "With --until-converged: iterations without a --min-improvement fall that end a stage")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--min-improvement", s.min_improvement,
+                  "With --until-converged: the relative fall of the smoothed loss that counts as progress")
+      ->check(CLI::Range(0.0, 0.99))
+      ->capture_default_str();
   cmd->add_option("--resize", s.resize, "Shortest image side after resizing (pixels)")
       ->check(CLI::Range(32, 4096))
       ->capture_default_str();
@@ -122,6 +141,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--cache-mib", s.cache_mib, "Memory for resized images kept between epochs (MiB)")
       ->capture_default_str();
   cmd->add_flag("--resume", o->resume, "Continue the run in --out from its latest checkpoint, exactly");
+  cmd->add_flag("--allow-other-dataset", s.allow_other_dataset,
+                "Fine-tune (--init) or resume a network trained on a dataset with another fingerprint (other "
+                "images, labels or split); refused otherwise");
   cmd->add_flag("--quiet", o->quiet, "No progress line");
   cmd->callback([o, cmd] {
     if (!o->resume && o->s.iterations == 0 && !(o->s.epochs > 0)) o->s.epochs = 100;

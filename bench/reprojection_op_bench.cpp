@@ -37,7 +37,7 @@ namespace ops = geomloss::torch_ops;
 namespace ref = geomloss::torch_reference;
 
 struct Scene {
-  at::Tensor x_pred, q_pred, x_label, q_label, points, offsets, intrinsics, image_sizes;
+  at::Tensor x_pred, q_pred, x_label, q_label, points, offsets, intrinsics, image_bounds;
 };
 
 Scene make_scene(int64_t images, int64_t points_per_image) {
@@ -61,11 +61,11 @@ Scene make_scene(int64_t images, int64_t points_per_image) {
   s.points = g.reshape({-1, 3});
   s.offsets = torch::arange(0, images + 1, torch::kLong) * points_per_image;
   s.intrinsics = torch::tensor({f, f, width / 2, height / 2}, f64).repeat({images, 1});
-  s.image_sizes = torch::tensor({width, height}, f64).repeat({images, 1});
+  s.image_bounds = torch::tensor({0.0, width, 0.0, height}, f64).repeat({images, 1});
   s.x_pred = s.x_label + 0.05 * torch::randn({images, 3}, f64);
   s.q_pred = s.q_label + 0.01 * torch::randn({images, 4}, f64);
   for (at::Tensor* t : {&s.x_pred, &s.q_pred, &s.x_label, &s.q_label, &s.points, &s.intrinsics,
-                        &s.image_sizes}) {
+                        &s.image_bounds}) {
     *t = t->to(torch::kFloat).contiguous();
   }
   return s;
@@ -89,17 +89,17 @@ using LossFn = std::tuple<at::Tensor, at::Tensor> (*)(
 std::vector<at::Tensor> forward_backward(LossFn fn, const Scene& s, const at::Tensor& x_pred,
                                          const at::Tensor& q_pred) {
   auto [loss, count] = fn(x_pred, q_pred, s.x_label, s.q_label, s.points, s.offsets,
-                          s.intrinsics, s.image_sizes, "l1", 0.0);
+                          s.intrinsics, s.image_bounds, "l1", 0.0);
   return torch::autograd::grad({loss.mean()}, {x_pred, q_pred});
 }
 
 std::tuple<at::Tensor, at::Tensor> reference_loss(
     const at::Tensor& x_pred, const at::Tensor& q_pred, const at::Tensor& x_label,
     const at::Tensor& q_label, const at::Tensor& points, const at::Tensor& offsets,
-    const at::Tensor& intrinsics, const at::Tensor& image_sizes, const std::string& norm,
+    const at::Tensor& intrinsics, const at::Tensor& image_bounds, const std::string& norm,
     double margin) {
   return ref::reprojection_loss(x_pred, q_pred, x_label, q_label, points, offsets, intrinsics,
-                                image_sizes, norm, margin);
+                                image_bounds, norm, margin);
 }
 
 void run_forward_backward(benchmark::State& state, LossFn fn) {
@@ -136,11 +136,11 @@ void BM_ReprojectionOpUnfused(benchmark::State& state) {
   for (auto _ : state) {
     auto [loss, count] = ops::reprojection_loss(s.x_pred, s.q_pred, s.x_label, s.q_label,
                                                 s.points, s.offsets, s.intrinsics,
-                                                s.image_sizes, "l1", 0.0);
+                                                s.image_bounds, "l1", 0.0);
     const at::Tensor grad = torch::full_like(loss, 1.0 / static_cast<double>(loss.numel()));
     auto [l2, c2, jacobian] =
         jacobian_op.call(s.x_pred, s.q_pred, s.x_label, s.q_label, s.points, s.offsets,
-                         s.intrinsics, s.image_sizes, "l1", 0.0);
+                         s.intrinsics, s.image_bounds, "l1", 0.0);
     const at::Tensor g = grad.unsqueeze(1) * jacobian;
     benchmark::DoNotOptimize(g.data_ptr());
     benchmark::DoNotOptimize(loss.data_ptr());
@@ -154,7 +154,7 @@ void BM_ReprojectionOpForward(benchmark::State& state) {
   for (auto _ : state) {
     auto [loss, count] = ops::reprojection_loss(s.x_pred, s.q_pred, s.x_label, s.q_label,
                                                 s.points, s.offsets, s.intrinsics,
-                                                s.image_sizes, "l1", 0.0);
+                                                s.image_bounds, "l1", 0.0);
     benchmark::DoNotOptimize(loss.data_ptr());
   }
   state.SetItemsProcessed(state.iterations() * s.points.size(0));
@@ -173,9 +173,9 @@ void check_agreement() {
   const at::Tensor x2 = s.x_pred.clone().set_requires_grad(true);
   const at::Tensor q2 = s.q_pred.clone().set_requires_grad(true);
   auto [loss, count] = ops::reprojection_loss(x1, q1, s.x_label, s.q_label, s.points, s.offsets,
-                                              s.intrinsics, s.image_sizes, "l1", 0.0);
+                                              s.intrinsics, s.image_bounds, "l1", 0.0);
   auto [ref_loss, ref_count] = reference_loss(x2, q2, s.x_label, s.q_label, s.points, s.offsets,
-                                              s.intrinsics, s.image_sizes, "l1", 0.0);
+                                              s.intrinsics, s.image_bounds, "l1", 0.0);
   const auto g1 = forward_backward(&ops::reprojection_loss, s, x1, q1);
   const auto g2 = forward_backward(&reference_loss, s, x2, q2);
   auto rel = [](const at::Tensor& a, const at::Tensor& b) {

@@ -304,7 +304,7 @@ void BM_LossReprojection(benchmark::State& state) {
   const gt::Batch& b = in.batch;
   for (auto _ : state) {
     auto [per_image, count] = ops::reprojection_loss(in.x_pred, in.q_pred, b.x, b.q, b.points, b.offsets,
-                                                     b.intrinsics, b.image_sizes, "l1", 0.0);
+                                                     b.intrinsics, b.image_bounds, "l1", 0.0);
     // As the trainer: the mean over images that use a point, its value and the points used.
     const auto loss = per_image.sum() / (count > 0).sum().clamp_min(1).to(per_image.dtype());
     benchmark::DoNotOptimize(loss.item<double>());

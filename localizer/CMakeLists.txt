@@ -15,6 +15,7 @@ geomloss_add_library(localizer STATIC
     src/p3p_ransac.cpp
     src/guided_matching.cpp
     src/localizer.cpp
+    src/retrieval.cpp
   PUBLIC geomloss::datasets geomloss::ceres geomloss::core Eigen3::Eigen opencv_core
   PRIVATE geomloss::util opencv_imgcodecs opencv_imgproc opencv_features2d opencv_calib3d SQLite::SQLite3)
 target_include_directories(geomloss_localizer SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -10,6 +10,7 @@ if(GEOMLOSS_WITH_TORCH)
 endif()
 add_subdirectory(localizer)
 add_subdirectory(evaluation)
+add_subdirectory(experiments)
 add_subdirectory(apps)
 
 # The layers of docs/architecture.md, and the checker's own test on planted violations.

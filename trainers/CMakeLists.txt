@@ -13,6 +13,7 @@ geomloss_add_library(trainers STATIC
     src/training.cpp
     src/prediction.cpp
     src/memory.cpp
+    src/pretraining.cpp
   PUBLIC geomloss::torch geomloss::datasets nlohmann_json::nlohmann_json ${TORCH_LIBRARIES}
   PRIVATE geomloss::util opencv_core opencv_imgproc opencv_imgcodecs OpenMP::OpenMP_CXX
   PRIVATE_INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/src)

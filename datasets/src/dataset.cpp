@@ -10,9 +10,11 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "geomloss/sfm/colmap_io.h"
+#include "geomloss/util/hashing.h"
 
 namespace geomloss::datasets {
 
@@ -117,6 +119,24 @@ std::optional<SourceFormat> parse_source_format(const std::string& name) {
     if (source_format_name(f) == name) return f;
   }
   return std::nullopt;
+}
+
+std::string dataset_fingerprint(const Dataset& dataset) {
+  std::string text;
+  auto number = [&](double v) { text += fmt::format("{:.17g} ", v); };
+  for (const auto* split : {&dataset.train, &dataset.test}) {
+    text += split == &dataset.train ? "train\n" : "test\n";
+    for (image_t id : *split) {
+      const sfm::Image& image = dataset.scene.images.at(id);
+      text += image.name + "\n";
+      const Eigen::Vector3d c = image.centre();
+      for (int k = 0; k < 3; ++k) number(c[k]);
+      for (double q : image.q) number(q);
+      text += "\n";
+    }
+  }
+  for (int k = 0; k < 3; ++k) number(dataset.metadata.frame_offset[k]);
+  return fmt::format("{:016x}", util::hash_bytes(text));
 }
 
 std::string dataset_name(const fs::path& dir) {

@@ -255,8 +255,10 @@ const std::vector<std::string>& per_image_columns() {
 }
 
 nlohmann::json EvalInfo::to_json() const {
-  return {{"method", method}, {"method_label", method_label}, {"scene", scene},
-          {"split", split},   {"converged", converged},       {"settings", settings}};
+  nlohmann::json j = {{"method", method}, {"method_label", method_label}, {"scene", scene},
+                      {"split", split},   {"converged", converged},       {"settings", settings}};
+  if (!dataset_fingerprint.empty()) j["dataset_fingerprint"] = dataset_fingerprint;
+  return j;
 }
 
 EvalInfo EvalInfo::from_json(const nlohmann::json& summary, const std::string& path) {
@@ -269,6 +271,10 @@ EvalInfo EvalInfo::from_json(const nlohmann::json& summary, const std::string& p
   info.split = summary["split"].get<std::string>();
   info.converged = summary["converged"].get<bool>();
   info.settings = summary["settings"];
+  if (const auto f = summary.find("dataset_fingerprint"); f != summary.end()) {
+    if (!f->is_string()) throw sfm::FormatError(path, "key 'dataset_fingerprint' must be a string");
+    info.dataset_fingerprint = f->get<std::string>();
+  }
   return info;
 }
 

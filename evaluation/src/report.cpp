@@ -31,13 +31,31 @@ std::string link_to(const fs::path& file, const fs::path& report_dir) {
   return fs::relative(file, report_dir).generic_string();
 }
 
+// A path as the report shows it: relative to the report when it lies under it.
+std::string shown_path(const std::string& path, const fs::path& report_dir) {
+  const fs::path p(path);
+  if (!p.is_absolute()) return path;
+  const fs::path rel = p.lexically_relative(report_dir);
+  return rel.empty() || *rel.begin() == ".." ? path : rel.generic_string();
+}
+
+std::string markdown_figure(const ReportFigure& f, const fs::path& dir) {
+  return "### " + f.caption + "\n\n![" + f.caption + "](" + link_to(f.files.png, dir) + ")\n\n[SVG](" +
+         link_to(f.files.svg, dir) + "), [gnuplot script](" + link_to(f.files.script, dir) + ")\n\n";
+}
+
+std::string html_figure(const ReportFigure& f) {
+  return "<figure>\n<img alt=\"" + html_escape(f.caption) + "\" src=\"data:image/png;base64," +
+         base64_encode(read_bytes(f.files.png)) + "\">\n<figcaption>" + html_escape(f.caption) +
+         "</figcaption>\n</figure>\n";
+}
+
 std::string markdown_index(const Report& report, const fs::path& dir) {
   std::string md = "# " + report.title + "\n\n";
-  if (!report.sources.empty()) {
-    md += "Evaluations:\n\n";
-    for (const std::string& s : report.sources) md += "- `" + s + "`\n";
-    md += "\n";
+  for (const ReportTable& t : report.headline) {
+    md += to_markdown(t.table) + "\nFiles: [Markdown](" + t.stem + ".md), [CSV](" + t.stem + ".csv)\n\n";
   }
+  for (const ReportFigure& f : report.key_figures) md += markdown_figure(f, dir);
   for (const ReportSection& sec : report.preface) {
     md += "## " + sec.heading + "\n\n";
     for (const std::string& para : sec.paragraphs) md += para + "\n\n";
@@ -50,20 +68,27 @@ std::string markdown_index(const Report& report, const fs::path& dir) {
   }
   if (report.tables.empty()) md += "No tables.\n\n";
   md += "## Plots\n\n";
-  for (const ReportFigure& f : report.figures) {
-    md += "### " + f.caption + "\n\n![" + f.caption + "](" + link_to(f.files.png, dir) + ")\n\n";
-    md += "[SVG](" + link_to(f.files.svg, dir) + "), [gnuplot script](" +
-          link_to(f.files.script, dir) + ")\n\n";
-  }
+  for (const ReportFigure& f : report.figures) md += markdown_figure(f, dir);
   if (report.figures.empty()) md += "No plots.\n\n";
   if (!report.messages.empty()) {
     md += "## Notes\n\n";
     for (const std::string& m : report.messages) md += "- " + m + "\n";
+    md += "\n";
+  }
+  if (!report.sources.empty()) {
+    md += "## Evaluations\n\n";
+    for (const std::string& s : report.sources) md += "- `" + shown_path(s, dir) + "`\n";
+    md += "\n";
+  }
+  for (const ReportSection& sec : report.appendix) {
+    md += "## " + sec.heading + "\n\n";
+    for (const std::string& para : sec.paragraphs) md += "- " + para + "\n";
+    md += "\n";
   }
   return md;
 }
 
-std::string html_index(const Report& report) {
+std::string html_index(const Report& report, const fs::path& dir) {
   std::string html =
       "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
       "<title>" + html_escape(report.title) + "</title>\n"
@@ -75,13 +100,11 @@ std::string html_index(const Report& report) {
       "th:first-child, td:first-child { text-align: left; }\n"
       "p.note { font-size: 85%; color: #444; }\n"
       "figure { margin: 1.5em 0; } img { max-width: 100%; height: auto; }\n"
+      "details { margin: 1em 0; } summary { font-weight: bold; cursor: pointer; }\n"
       "</style>\n</head>\n<body>\n"
       "<h1>" + html_escape(report.title) + "</h1>\n";
-  if (!report.sources.empty()) {
-    html += "<p>Evaluations:</p>\n<ul>\n";
-    for (const std::string& s : report.sources) html += "<li><code>" + html_escape(s) + "</code></li>\n";
-    html += "</ul>\n";
-  }
+  for (const ReportTable& t : report.headline) html += to_html(t.table);
+  for (const ReportFigure& f : report.key_figures) html += html_figure(f);
   for (const ReportSection& sec : report.preface) {
     html += "<h2>" + html_escape(sec.heading) + "</h2>\n";
     for (const std::string& para : sec.paragraphs) html += "<p>" + html_escape(para) + "</p>\n";
@@ -90,16 +113,22 @@ std::string html_index(const Report& report) {
   for (const ReportTable& t : report.tables) html += to_html(t.table);
   if (report.tables.empty()) html += "<p>No tables.</p>\n";
   html += "<h2>Plots</h2>\n";
-  for (const ReportFigure& f : report.figures) {
-    html += "<figure>\n<img alt=\"" + html_escape(f.caption) + "\" src=\"data:image/png;base64," +
-            base64_encode(read_bytes(f.files.png)) + "\">\n<figcaption>" + html_escape(f.caption) +
-            "</figcaption>\n</figure>\n";
-  }
+  for (const ReportFigure& f : report.figures) html += html_figure(f);
   if (report.figures.empty()) html += "<p>No plots.</p>\n";
   if (!report.messages.empty()) {
     html += "<h2>Notes</h2>\n<ul>\n";
     for (const std::string& m : report.messages) html += "<li>" + html_escape(m) + "</li>\n";
     html += "</ul>\n";
+  }
+  if (!report.sources.empty()) {
+    html += "<details>\n<summary>Evaluations</summary>\n<ul>\n";
+    for (const std::string& s : report.sources) html += "<li><code>" + html_escape(shown_path(s, dir)) + "</code></li>\n";
+    html += "</ul>\n</details>\n";
+  }
+  for (const ReportSection& sec : report.appendix) {
+    html += "<details>\n<summary>" + html_escape(sec.heading) + "</summary>\n<ul>\n";
+    for (const std::string& para : sec.paragraphs) html += "<li>" + html_escape(para) + "</li>\n";
+    html += "</ul>\n</details>\n";
   }
   return html + "</body>\n</html>\n";
 }
@@ -136,7 +165,7 @@ std::string base64_encode(const std::string& bytes) {
 void write_report_index(const Report& report, const fs::path& report_dir) {
   fs::create_directories(report_dir);
   write_file(report_dir / "index.md", markdown_index(report, report_dir));
-  write_file(report_dir / "index.html", html_index(report));
+  write_file(report_dir / "index.html", html_index(report, report_dir));
 }
 
 }  // namespace geomloss::evaluation

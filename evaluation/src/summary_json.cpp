@@ -21,7 +21,7 @@ nlohmann::json number_or_inf(double v) {
 
 const std::vector<std::string>& known_methods() {
   static const std::vector<std::string> methods = {
-      "beta", "sigma", "reprojection", "sigma+reprojection", "baseline", "mean-pose"};
+      "beta", "sigma", "reprojection", "sigma+reprojection", "baseline", "mean-pose", "retrieval"};
   return methods;
 }
 

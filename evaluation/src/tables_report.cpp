@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -73,17 +74,46 @@ std::string file_slug(const std::string& text) {
   return slug.empty() ? "unnamed" : slug;
 }
 
+namespace {
+
+// No table may mix data: the evaluations of one scene must all be of the same dataset (the
+// same dataset_fingerprint; directories written before fingerprints are not checked).
+void check_one_dataset_per_scene(const std::vector<TableRun>& runs) {
+  std::map<std::string, const TableRun*> first;
+  for (const TableRun& r : runs) {
+    const std::string fingerprint = r.summary_json.value("dataset_fingerprint", "");
+    if (fingerprint.empty()) continue;
+    const auto [it, inserted] = first.emplace(scene_key(r.scene), &r);
+    const std::string other = it->second->summary_json.value("dataset_fingerprint", "");
+    if (!inserted && other != fingerprint) {
+      throw std::invalid_argument("scene '" + r.scene + "': " + it->second->dir.string() + " evaluates dataset " +
+                                  other + " but " + r.dir.string() + " evaluates dataset " + fingerprint +
+                                  " (other images, labels or split): a table must not mix them");
+    }
+  }
+}
+
+}  // namespace
+
 TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
                                        const fs::path& report_dir,
                                        const TablesReportOptions& options) {
   if (eval_dirs.empty()) throw std::invalid_argument("no evaluation directories given");
   std::vector<TableRun> runs;
   for (const fs::path& dir : eval_dirs) runs.push_back(load_table_run(dir));
+  check_one_dataset_per_scene(runs);
   const PaperResults paper = read_paper_results(options.paper_results);
   TablesReportResult result;
   Report report;
   if (!options.title.empty()) report.title = options.title;
   report.preface = options.preface;
+  report.headline = options.headline;
+  report.key_figures = options.key_figures;
+  report.appendix = options.appendix;
+  for (const ReportTable& t : report.headline) {
+    write_file(report_dir / (t.stem + ".md"), to_markdown(t.table), result);
+    write_file(report_dir / (t.stem + ".csv"), to_csv(t.table), result);
+  }
   for (const fs::path& dir : eval_dirs) report.sources.push_back(dir.string());
   fs::create_directories(report_dir / "plots");
 

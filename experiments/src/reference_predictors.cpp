@@ -1,5 +1,7 @@
 #include "geomloss/experiments/reference_predictors.h"
 
+#include "geomloss/localizer/features.h"
+
 #include <chrono>
 #include <filesystem>
 #include <stdexcept>
@@ -43,7 +45,44 @@ std::vector<evaluation::Prediction> mean_pose_predictions(const datasets::Datase
 evaluation::EvalInfo mean_pose_info(const datasets::Dataset& dataset, const std::string& scene,
                                     const std::string& split) {
   return {"mean-pose", "mean training pose", scene, split, true,
-          {{"dataset_dir", std::filesystem::absolute(dataset.dir).string()}, {"predictor", "mean training pose"}}};
+          {{"dataset_dir", std::filesystem::absolute(dataset.dir).string()}, {"predictor", "mean training pose"}},
+          datasets::dataset_fingerprint(dataset)};
+}
+
+RetrievalRun run_retrieval(const datasets::Dataset& dataset, const std::string& split,
+                           const localizer::RetrievalOptions& options) {
+  const std::filesystem::path images = dataset.images_path();
+  auto gray = [&](sfm::image_t id) {
+    const sfm::Image& image = dataset.scene.images.at(id);
+    return gl::load_gray(images / image.name, dataset.scene.cameras.at(image.camera_id));
+  };
+  gl::RetrievalIndex index(options);
+  for (sfm::image_t id : dataset.train) index.add(gray(id));
+  RetrievalRun run;
+  for (sfm::image_t id : split_images(dataset, split)) {
+    const auto start = std::chrono::steady_clock::now();
+    const gl::RetrievalMatch match = index.nearest(gray(id));
+    const sfm::Image& nearest = dataset.scene.images.at(dataset.train[match.index]);
+    evaluation::Prediction p;
+    p.image = dataset.scene.images.at(id).name;
+    p.centre = nearest.centre();
+    p.q = Eigen::Vector4d(nearest.q[0], nearest.q[1], nearest.q[2], nearest.q[3]);
+    p.inference_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    run.predictions.push_back(std::move(p));
+  }
+  run.settings = {{"descriptor", "tiny image"},
+                  {"descriptor_width", options.width},
+                  {"descriptor_height", options.height},
+                  {"similarity", "cosine"},
+                  {"database_images", dataset.train.size()},
+                  {"dataset_dir", std::filesystem::absolute(dataset.dir).string()}};
+  return run;
+}
+
+evaluation::EvalInfo retrieval_info(const datasets::Dataset& dataset, const std::string& scene,
+                                    const std::string& split, const nlohmann::json& settings) {
+  return {"retrieval", "image retrieval (nearest training image)", scene, split, true, settings,
+          datasets::dataset_fingerprint(dataset)};
 }
 
 MapSource parse_map_source(const std::string& name) {
@@ -171,9 +210,10 @@ BaselineRun run_baseline(const datasets::Dataset& dataset, const std::string& sp
   return run;
 }
 
-evaluation::EvalInfo baseline_info(const std::string& scene, const std::string& split,
-                                   const nlohmann::json& settings) {
-  return {"baseline", "Active Search-style (SIFT + P3P)", scene, split, true, settings};
+evaluation::EvalInfo baseline_info(const datasets::Dataset& dataset, const std::string& scene,
+                                   const std::string& split, const nlohmann::json& settings) {
+  return {"baseline", "Active Search-style (SIFT + P3P)", scene, split, true, settings,
+          datasets::dataset_fingerprint(dataset)};
 }
 
 }  // namespace geomloss::experiments

@@ -32,6 +32,14 @@ MethodLabel method_of(const tr::TrainSettings& s) {
 RunEvaluation evaluate_run(const std::filesystem::path& run_or_checkpoint, const datasets::Dataset& dataset,
                            const std::string& scene, const RunEvaluationOptions& options) {
   tr::LoadedRun run = tr::load_run(run_or_checkpoint, options.device);
+  const std::string fingerprint = datasets::dataset_fingerprint(dataset);
+  const std::string& trained_on = run.settings.dataset_fingerprint;
+  if (!trained_on.empty() && trained_on != fingerprint && !options.allow_other_dataset) {
+    throw std::runtime_error("the run " + run_or_checkpoint.string() + " was trained on " + run.settings.data.string() +
+                             " (dataset fingerprint " + trained_on + "), not on " + dataset.dir.string() +
+                             " (fingerprint " + fingerprint +
+                             "): other images, labels or split. Pass --allow-other-dataset to evaluate it anyway");
+  }
   RunEvaluation out;
   const std::optional<tr::RunStatus> status = tr::read_run_status(run_or_checkpoint);
   out.run_status = status ? tr::status_name(*status) : "unknown";
@@ -61,7 +69,7 @@ RunEvaluation evaluate_run(const std::filesystem::path& run_or_checkpoint, const
   settings["run_status"] = out.run_status;
   settings["eval_batch"] = options.batch;
   settings["eval_device"] = options.device;
-  out.info = {m.method, m.label, scene, options.split, converged, std::move(settings)};
+  out.info = {m.method, m.label, scene, options.split, converged, std::move(settings), fingerprint};
   return out;
 }
 

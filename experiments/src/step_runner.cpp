@@ -34,23 +34,35 @@ std::string read_text(const fs::path& p) {
 StepRunner::StepRunner(fs::path geomloss, bool force) : exe_(geomloss.string()), force_(force) {}
 
 const StepRecord& StepRunner::run(const std::string& name, const std::vector<std::string>& args,
-                                  const fs::path& out, const fs::path& done_file) {
+                                  const fs::path& out, const fs::path& done_file, StepKind kind) {
   StepRecord r;
   r.name = name;
   r.command = "geomloss " + join(args);
+  const std::string counter =
+      total_ > 0 ? fmt::format("[{}/{}] ", records_.size() + 1, total_) : std::string();
   const fs::path stamp = out / ".step-command";
-  if (!force_ && fs::exists(done_file) && read_text(stamp) == r.command) {
+  const bool same_command = read_text(stamp) == r.command;
+  if (!force_ && fs::exists(done_file) && same_command) {
     r.cached = true;
-    std::cerr << "[cached] " << r.command << "\n";
+    std::cerr << counter << "[cached] " << r.command << "\n";
     records_.push_back(r);
     return records_.back();
   }
-  std::error_code ec;
-  fs::remove_all(out, ec);
-  std::cerr << "$ " << r.command << "\n";
-  const auto start = std::chrono::steady_clock::now();
   std::vector<std::string> argv{exe_};
   argv.insert(argv.end(), args.begin(), args.end());
+  r.resumed = !force_ && kind == StepKind::kTraining && same_command &&
+              fs::exists(out / "checkpoints" / "latest.pt") && fs::exists(out / "settings.json");
+  if (r.resumed) {
+    argv.push_back("--resume");
+    std::cerr << counter << "[resuming a killed step] " << r.command << " --resume\n";
+  } else {
+    std::error_code ec;
+    fs::remove_all(out, ec);
+    std::cerr << counter << "$ " << r.command << "\n";
+  }
+  fs::create_directories(out);
+  std::ofstream(stamp) << r.command;
+  const auto start = std::chrono::steady_clock::now();
   try {
     r.exit_code = util::run_process(argv).shell_status();
   } catch (const std::system_error&) {
@@ -60,8 +72,6 @@ const StepRecord& StepRunner::run(const std::string& name, const std::vector<std
   if (!fs::exists(done_file)) {
     throw std::runtime_error(fmt::format("step '{}' failed (exit {}): {}", name, r.exit_code, r.command));
   }
-  fs::create_directories(out);
-  std::ofstream(stamp) << r.command;
   records_.push_back(r);
   return records_.back();
 }

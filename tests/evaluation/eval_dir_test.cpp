@@ -8,7 +8,7 @@
 #include <sstream>
 #include <string>
 
-#include "evaluation_test_support.h"
+#include "geomloss/testing/evaluations.h"
 #include "geomloss/sfm/colmap_io.h"
 
 namespace geomloss::evaluation {

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <limits>
 
-#include "evaluation_test_support.h"
+#include "geomloss/testing/evaluations.h"
 #include "plot_test_support.h"
 
 namespace geomloss::evaluation {

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <regex>
 
-#include "evaluation_test_support.h"
+#include "geomloss/testing/evaluations.h"
 #include "geomloss/evaluation/report.h"
 #include "geomloss/evaluation/tables.h"
 

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <fstream>
 
-#include "evaluation_test_support.h"
+#include "geomloss/testing/evaluations.h"
 #include "geomloss/testing/command.h"
 
 namespace geomloss::evaluation {

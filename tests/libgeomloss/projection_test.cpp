@@ -153,7 +153,7 @@ TYPED_TEST(ProjectionTyped, ProjectPointRejectsPointsNotInFront) {
 // Image bounds.
 
 TEST(WithinBounds, InclusiveRectangleAndMargin) {
-  const ImageBounds b{640, 480};
+  const ImageBounds b = ImageBounds::pixels(640, 480);
   EXPECT_TRUE(geomloss::within_bounds(0, 0, b, 0));
   EXPECT_TRUE(geomloss::within_bounds(640, 480, b, 0));  // edges are inside
   EXPECT_TRUE(geomloss::within_bounds(320, 240, b, 0));
@@ -171,24 +171,45 @@ TEST(WithinBounds, InclusiveRectangleAndMargin) {
   EXPECT_FALSE(geomloss::within_bounds(0, 485.1, b, 5));
 }
 
-TEST(WithinBounds, NonPositiveSizeDisablesThatAxis) {
-  // width <= 0: u is unbounded, v still tested.
-  for (double w : {0.0, -1.0}) {
-    const ImageBounds b{w, 480};
-    EXPECT_TRUE(geomloss::within_bounds(-1e6, 10, b, 0));
-    EXPECT_TRUE(geomloss::within_bounds(1e6, 10, b, 0));
-    EXPECT_FALSE(geomloss::within_bounds(0, 500, b, 0));
-    EXPECT_FALSE(geomloss::within_bounds(0, -1, b, 0));
-  }
-  // height <= 0: v unbounded, u still tested.
-  const ImageBounds h{640, 0};
-  EXPECT_TRUE(geomloss::within_bounds(10, -1e6, h, 0));
-  EXPECT_FALSE(geomloss::within_bounds(-1, 0, h, 0));
-  EXPECT_FALSE(geomloss::within_bounds(641, 0, h, 0));
-  // Both disabled (the default): everything is inside.
+TEST(WithinBounds, InfiniteSidesAreNotTested) {
+  constexpr double inf = ImageBounds::kInfinity;
+  // u unbounded, v still tested.
+  const ImageBounds b{-inf, inf, 0, 480};
+  EXPECT_TRUE(geomloss::within_bounds(-1e6, 10, b, 0));
+  EXPECT_TRUE(geomloss::within_bounds(1e6, 10, b, 0));
+  EXPECT_FALSE(geomloss::within_bounds(0, 500, b, 0));
+  EXPECT_FALSE(geomloss::within_bounds(0, -1, b, 0));
+  // One side only: v <= 480, any v below.
+  const ImageBounds below{0, 640, -inf, 480};
+  EXPECT_TRUE(geomloss::within_bounds(10, -1e6, below, 0));
+  EXPECT_FALSE(geomloss::within_bounds(10, 481, below, 0));
+  EXPECT_FALSE(geomloss::within_bounds(-1, 0, below, 0));
+  // The default: everything is inside, a NaN too (no side tests it).
   const ImageBounds none{};
   EXPECT_TRUE(geomloss::within_bounds(-1e9, 1e9, none, 0));
   EXPECT_TRUE(geomloss::within_bounds(1e9, -1e9, none, 0));
+  EXPECT_TRUE(geomloss::within_bounds(std::nan(""), 0, none, 0));
+  // A NaN is outside a finite side.
+  EXPECT_FALSE(geomloss::within_bounds(std::nan(""), 10, ImageBounds::pixels(640, 480), 0));
+}
+
+// The paper's K = I clips at the real image's border: by hand for fx = 500, fy = 400,
+// cx = 320, cy = 240, a 640 x 480 image spans u in [-0.64, 0.64], v in [-0.6, 0.6]; a point
+// whose real pixel is inside has normalised coordinates inside, and the reverse.
+TEST(WithinBounds, NormalisedBoundsOfTheRealImage) {
+  const PinholeIntrinsics K{500, 400, 320, 240};
+  const ImageBounds n = ImageBounds::normalised(K, 640, 480);
+  EXPECT_DOUBLE_EQ(n.u_min, -0.64);
+  EXPECT_DOUBLE_EQ(n.u_max, 0.64);
+  EXPECT_DOUBLE_EQ(n.v_min, -0.6);
+  EXPECT_DOUBLE_EQ(n.v_max, 0.6);
+  const ImageBounds px = ImageBounds::pixels(640, 480);
+  for (double u : {-5.0, 0.0, 1.0, 319.5, 639.0, 640.0, 641.0}) {
+    for (double v : {-1.0, 0.0, 240.0, 480.0, 480.5}) {
+      const double nu = (u - K.cx) / K.fx, nv = (v - K.cy) / K.fy;
+      EXPECT_EQ(geomloss::within_bounds(nu, nv, n, 0), geomloss::within_bounds(u, v, px, 0)) << u << " " << v;
+    }
+  }
 }
 
 // ---------------------------------------------------------------------------------------

@@ -32,7 +32,7 @@ PinholeIntrinsics hand_K() {
   K.cy = 240;
   return K;
 }
-const ImageBounds kBounds{640, 480};
+const ImageBounds kBounds = ImageBounds::pixels(640, 480);
 
 // A camera with identity orientation (looking down world +z) at centre c.
 template <typename T>
@@ -242,7 +242,7 @@ TEST(Reprojection, MixedScalarTypes) {
 
 struct Scene {
   PinholeIntrinsics K;
-  ImageBounds bounds{640, 480};
+  ImageBounds bounds = ImageBounds::pixels(640, 480);
   WorldToCamera<double> label;
   std::vector<double> points;
   std::array<double, 7> pred;  // centre, quaternion

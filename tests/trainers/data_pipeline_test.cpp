@@ -204,10 +204,34 @@ TEST(Loader, CropIntrinsicsPutTheProjectedPointOnItsPixel) {
       const Eigen::Vector2d found = spot_centroid(b.images[k]);
       EXPECT_NEAR(found.x(), expected.x(), 0.2) << "iteration " << it << " slot " << k;
       EXPECT_NEAR(found.y(), expected.y(), 0.2) << "iteration " << it << " slot " << k;
-      EXPECT_FLOAT_EQ(b.image_sizes[k][0].item<float>(), 80.f);
+      const auto bounds = b.image_bounds[k];
+      EXPECT_EQ(bounds[0].item<double>(), 0.0);
+      EXPECT_EQ(bounds[1].item<double>(), 80.0);
+      EXPECT_EQ(bounds[2].item<double>(), 0.0);
+      EXPECT_EQ(bounds[3].item<double>(), 80.0);
     }
   }
   EXPECT_GT(corners.size(), 3u) << "random crops should move the principal point";
+
+  // K = I (the paper's option): identity intrinsics, and the crop's border in the normalised
+  // coordinates of its real camera, so the same points are clipped as with pixels. The same
+  // seed gives the same crops, so the pixel batch's intrinsics are the real camera's.
+  lo.identity_intrinsics = true;
+  BatchLoader identity(samples, lo);
+  BatchLoader pixels(samples, [&] { LoaderOptions p = lo; p.identity_intrinsics = false; return p; }());
+  for (int64_t it = 0; it < 3; ++it) {
+    const Batch bi = identity.get(it), bp = pixels.get(it);
+    for (int64_t k = 0; k < 2; ++k) {
+      EXPECT_TRUE(torch::equal(bi.intrinsics[k], torch::tensor({1.f, 1.f, 0.f, 0.f})));
+      const double fx = bp.intrinsics[k][0].item<float>(), fy = bp.intrinsics[k][1].item<float>();
+      const double cx = bp.intrinsics[k][2].item<float>(), cy = bp.intrinsics[k][3].item<float>();
+      // Hand formula: [-cx/fx, (80 - cx)/fx] x [-cy/fy, (80 - cy)/fy].
+      EXPECT_NEAR(bi.image_bounds[k][0].item<double>(), -cx / fx, 1e-6);
+      EXPECT_NEAR(bi.image_bounds[k][1].item<double>(), (80 - cx) / fx, 1e-6);
+      EXPECT_NEAR(bi.image_bounds[k][2].item<double>(), -cy / fy, 1e-6);
+      EXPECT_NEAR(bi.image_bounds[k][3].item<double>(), (80 - cy) / fy, 1e-6);
+    }
+  }
 }
 
 TEST(Loader, LabelsAreCentredAndOnTheUpperHemisphere) {

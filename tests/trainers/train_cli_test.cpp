@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 
 #include "trainer_test_support.h"
 #include "geomloss/testing/command.h"
+#include "geomloss/trainers/train_options.h"
 
 namespace geomloss::trainers {
 namespace {
@@ -40,6 +42,22 @@ TEST(TrainCli, HelpExplainsEveryOptionWithItsDefault) {
   EXPECT_THAT(r.output, HasSubstr("=0.0001"));  // --lr
   EXPECT_THAT(r.output, HasSubstr("=256"));   // --resize
   EXPECT_THAT(r.output, HasSubstr("=224"));   // --crop
+}
+
+// Experiment plans check their training options against train_options.h: it must name
+// exactly the options --help lists, in its order.
+TEST(TrainCli, TheOptionListOfPlansIsTheHelpsList) {
+  const Result r = run("train --help");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::vector<std::string> listed;
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) {
+    const auto at = line.find("  --");
+    if (at != 0) continue;
+    std::string name = line.substr(4, line.find_first_of(" ,", 4) - 4);
+    listed.push_back(name);
+  }
+  EXPECT_EQ(listed, geomloss::trainers::train_option_names());
 }
 
 TEST(TrainCli, ShortRunResumeAndErrors) {

@@ -234,6 +234,87 @@ TEST_F(Training, PredictionsAreUnitQuaternionsForEveryTestImage) {
   }
 }
 
+// --finetune-iterations sets the second stage's length independently of the first.
+TEST_F(Training, TwoStepStagesHaveTheirOwnLengths) {
+  TrainSettings s = settings("two_step_lengths", LossKind::kReprojection, 10);
+  s.two_step = true;
+  s.finetune_iterations = 15;
+  const TrainResult r = train(s);
+  ASSERT_EQ(r.stages.size(), 2u);
+  EXPECT_EQ(r.stages[0].iterations, 10);
+  EXPECT_EQ(r.stages[1].iterations, 15);
+  const auto log = read_log(s.out);
+  EXPECT_EQ(log.back()["iteration"], 25);
+  EXPECT_EQ(log.back()["stage"], "reprojection");
+  TrainSettings bad = settings("finetune_without_two_step", LossKind::kSigma, 5);
+  bad.finetune_iterations = 5;
+  EXPECT_THROW(train(bad), std::invalid_argument);
+}
+
+// Adam moves a parameter by about its rate per step: s_x, s_q at a separate --s-lr of 0.05
+// travel much farther in 30 steps than at the network's 1e-3 (at most 0.03 there).
+TEST_F(Training, LogVariancesFollowTheirOwnRate) {
+  TrainSettings shared = settings("s_lr_shared", LossKind::kSigma, 30);
+  TrainSettings own = settings("s_lr_own", LossKind::kSigma, 30);
+  own.s_lr = 0.05;
+  train(shared);
+  train(own);
+  const auto a = read_log(shared.out).back(), b = read_log(own.out).back();
+  EXPECT_LE(std::abs(a["s_x"].get<double>() - 0.0), 30 * 1e-3 * 1.05);
+  EXPECT_LE(std::abs(a["s_q"].get<double>() + 3.0), 30 * 1e-3 * 1.05);
+  EXPECT_GT(std::abs(b["s_x"].get<double>() - 0.0) + std::abs(b["s_q"].get<double>() + 3.0), 0.3);
+  EXPECT_LE(std::abs(b["s_x"].get<double>()), 30 * 0.05 * 1.05);
+  EXPECT_EQ(TrainSettings::from_json(nlohmann::json::parse(std::ifstream(own.out / "settings.json"))).s_lr, 0.05);
+}
+
+// --until-converged stops a stage once the smoothed loss has not improved for `patience`
+// iterations; an impossible improvement (99 %) stops it after the first patience window,
+// and the cap holds otherwise.
+TEST_F(Training, UntilConvergedStopsAtAPlateauWithinTheCap) {
+  TrainSettings s = settings("until_converged", LossKind::kBeta, 200);
+  s.until_converged = true;
+  s.patience = 20;
+  s.min_improvement = 0.99;
+  const TrainResult r = train(s);
+  ASSERT_EQ(r.stages.size(), 1u);
+  EXPECT_EQ(r.status, RunStatus::kFinished);
+  // The first log line (iteration 5) sets the best; nothing improves by 99 %, so the stage
+  // stops at the first log line 20 iterations later.
+  EXPECT_EQ(r.stages[0].iterations, 25);
+  EXPECT_THAT(r.stages[0].message, ::testing::HasSubstr("converged"));
+  EXPECT_TRUE(std::filesystem::exists(s.out / "checkpoints" / "final.pt"));
+  TrainSettings capped = settings("until_converged_cap", LossKind::kBeta, 30);
+  capped.until_converged = true;
+  capped.patience = 1000;
+  const TrainResult c = train(capped);
+  EXPECT_EQ(c.stages[0].iterations, 30);
+  EXPECT_THAT(c.stages[0].message, ::testing::HasSubstr("cap of 30 iterations"));
+}
+
+// A network knows the dataset it was trained on: fine-tuning or resuming it on another is
+// refused, naming both fingerprints, unless allowed.
+TEST_F(Training, AnotherDatasetIsRefusedUnlessAllowed) {
+  TempDir other("trainers_other_dataset");
+  testing::write_small_street(other.path() / "data", 64, 16, 96, 72, /*seed=*/7);
+  TrainSettings s = settings("other_dataset", LossKind::kReprojection, 5);
+  s.data = other.path() / "data";
+  s.init = sigma_run().string();
+  try {
+    train(s);
+    FAIL() << "fine-tuned on another dataset";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("fingerprint"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("--allow-other-dataset"));
+  }
+  std::filesystem::remove_all(s.out);
+  s.allow_other_dataset = true;
+  EXPECT_EQ(train(s).status, RunStatus::kFinished);
+  // The run records its own dataset's fingerprint.
+  const TrainSettings stored = read_run_settings(s.out);
+  EXPECT_EQ(stored.dataset_fingerprint, datasets::dataset_fingerprint(datasets::read_dataset(other.path() / "data")));
+  EXPECT_NE(stored.dataset_fingerprint, read_run_settings(sigma_run()).dataset_fingerprint);
+}
+
 TEST_F(Training, BadSettingsAreRejected) {
   TrainSettings s = settings("bad", LossKind::kBeta, 0);
   EXPECT_THROW(train(s), std::invalid_argument);  // neither iterations nor epochs

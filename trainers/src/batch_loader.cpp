@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "geomloss/datasets/image_files.h"
+#include "geomloss/projection.h"
 #include "geomloss/trainers/image_preparation.h"
 #include "geomloss/util/hashing.h"
 
@@ -116,7 +117,8 @@ struct BatchLoader::State {
                                          [&](std::size_t i) { return !samples[i].points.empty(); });
     std::vector<float> points;
     std::vector<std::int64_t> offsets{0};
-    std::vector<float> intrinsics, sizes;
+    std::vector<float> intrinsics;
+    std::vector<double> bounds;
     auto x = b.x.accessor<float, 2>();
     auto q = b.q.accessor<float, 2>();
     for (std::int64_t k = 0; k < n; ++k) {
@@ -140,20 +142,19 @@ struct BatchLoader::State {
       if (with_points) {
         for (const auto& p : s.points) points.insert(points.end(), {p.x(), p.y(), p.z()});
         offsets.push_back(static_cast<std::int64_t>(points.size() / 3));
+        const sfm::PinholeIntrinsics& k_full = s.intrinsics;
+        const int full_w = static_cast<int>(k_full.width), full_h = static_cast<int>(k_full.height);
+        if (full_w <= 0 || full_h <= 0) throw std::runtime_error(s.name + ": camera has no image size");
+        const CropGeometry g = crop_geometry(full_w, full_h, options.resize, crop, x0, y0);
+        const geomloss::PinholeIntrinsics kc = crop_intrinsics(k_full, g).pinhole();
         if (options.identity_intrinsics) {
+          const ImageBounds n = ImageBounds::normalised(kc, crop, crop);
           intrinsics.insert(intrinsics.end(), {1.f, 1.f, 0.f, 0.f});
-          sizes.insert(sizes.end(), {0.f, 0.f});
+          bounds.insert(bounds.end(), {n.u_min, n.u_max, n.v_min, n.v_max});
         } else {
-          // The model's image size may differ from the file's (a user's --images folder of
-          // downscaled copies): scale the intrinsics by the file's size.
-          sfm::PinholeIntrinsics k_full = s.intrinsics;
-          int full_w = static_cast<int>(k_full.width), full_h = static_cast<int>(k_full.height);
-          if (full_w <= 0 || full_h <= 0) throw std::runtime_error(s.name + ": camera has no image size");
-          const CropGeometry g = crop_geometry(full_w, full_h, options.resize, crop, x0, y0);
-          const auto kc = crop_intrinsics(k_full, g);
           intrinsics.insert(intrinsics.end(), {static_cast<float>(kc.fx), static_cast<float>(kc.fy),
                                                static_cast<float>(kc.cx), static_cast<float>(kc.cy)});
-          sizes.insert(sizes.end(), {static_cast<float>(crop), static_cast<float>(crop)});
+          bounds.insert(bounds.end(), {0.0, static_cast<double>(crop), 0.0, static_cast<double>(crop)});
         }
       }
     }
@@ -162,7 +163,7 @@ struct BatchLoader::State {
       b.points = torch::from_blob(points.data(), {p, 3}, torch::kFloat32).clone();
       b.offsets = torch::from_blob(offsets.data(), {n + 1}, torch::kInt64).clone();
       b.intrinsics = torch::from_blob(intrinsics.data(), {n, 4}, torch::kFloat32).clone();
-      b.image_sizes = torch::from_blob(sizes.data(), {n, 2}, torch::kFloat32).clone();
+      b.image_bounds = torch::from_blob(bounds.data(), {n, 4}, torch::kFloat64).clone();
     }
     return b;
   }

@@ -53,15 +53,20 @@ PoseNetImpl::PoseNetImpl(Backbone backbone) : backbone_kind_(backbone) {
   pose->bias[3] = 1.0;
 }
 
-PoseOutput PoseNetImpl::forward(const torch::Tensor& images) {
+torch::Tensor PoseNetImpl::features(const torch::Tensor& images) {
   TORCH_CHECK(images.dim() == 4 && images.size(1) == 3,
               "PoseNet expects images [B, 3, H, W], got ", images.sizes());
   const auto input = channels_last_ ? images.contiguous(torch::MemoryFormat::ChannelsLast) : images;
-  const auto out = pose(backbone->forward(input));
+  return backbone->forward(input);
+}
+
+PoseOutput PoseNetImpl::pose_from(const torch::Tensor& out) {
   auto q = out.slice(1, 3, 7);
   q = q / q.norm(2, 1, true).clamp_min(1e-12);
   return {out.slice(1, 0, 3), q};
 }
+
+PoseOutput PoseNetImpl::forward(const torch::Tensor& images) { return pose_from(pose(features(images))); }
 
 void PoseNetImpl::place(const torch::Device& device) {
   to(device);
@@ -118,6 +123,25 @@ std::size_t load_pretrained_backbone(PoseNetImpl& model, const std::filesystem::
   }
   if (ignored_entries) *ignored_entries = entries.size();
   return loaded;
+}
+
+std::size_t save_backbone_weights(PoseNetImpl& model, const std::filesystem::path& file) {
+  torch::jit::Module archive("__torch__.geomloss.BackboneWeights");
+  std::size_t written = 0;
+  auto put = [&](const std::string& name, const torch::Tensor& t) {
+    std::string key = name;
+    for (std::size_t p; (p = key.find('.')) != std::string::npos;) key.replace(p, 1, "__");
+    archive.register_buffer(key, t.detach().to(torch::kCPU).contiguous());
+    ++written;
+  };
+  for (const auto& p : model.backbone->named_parameters()) put(p.key(), p.value());
+  for (const auto& b : model.backbone->named_buffers()) {
+    if (b.key() == "input_scale" || b.key() == "input_shift") continue;
+    put(b.key(), b.value());
+  }
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+  archive.save(file.string());
+  return written;
 }
 
 }  // namespace geomloss::trainers

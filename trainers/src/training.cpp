@@ -68,12 +68,17 @@ nlohmann::json TrainSettings::to_json() const {
           {"norm", norm},
           {"init", init.empty() ? nlohmann::json(nullptr) : nlohmann::json(init)},
           {"two_step", two_step},
+          {"finetune_iterations", finetune_iterations},
           {"backbone", backbone},
           {"pretrained", pretrained.empty() ? nlohmann::json(nullptr) : nlohmann::json(pretrained)},
           {"batch", batch},
           {"lr", lr},
+          {"s_lr", s_lr},
           {"iterations", iterations},
           {"epochs", epochs},
+          {"until_converged", until_converged},
+          {"patience", patience},
+          {"min_improvement", min_improvement},
           {"resize", resize},
           {"crop", crop},
           {"threads", threads},
@@ -87,7 +92,8 @@ nlohmann::json TrainSettings::to_json() const {
           {"margin", margin},
           {"log_every", log_every},
           {"checkpoint_every", checkpoint_every},
-          {"cache_mib", cache_mib}};
+          {"cache_mib", cache_mib},
+          {"dataset_fingerprint", dataset_fingerprint}};
 }
 
 TrainSettings TrainSettings::from_json(const nlohmann::json& j) {
@@ -102,12 +108,17 @@ TrainSettings TrainSettings::from_json(const nlohmann::json& j) {
   s.norm = j.value("norm", s.norm);
   s.init = str("init");
   s.two_step = j.value("two_step", s.two_step);
+  s.finetune_iterations = j.value("finetune_iterations", s.finetune_iterations);
   s.backbone = j.value("backbone", s.backbone);
   s.pretrained = str("pretrained");
   s.batch = j.value("batch", s.batch);
   s.lr = j.value("lr", s.lr);
+  s.s_lr = j.value("s_lr", s.s_lr);
   s.iterations = j.value("iterations", s.iterations);
   s.epochs = j.value("epochs", s.epochs);
+  s.until_converged = j.value("until_converged", s.until_converged);
+  s.patience = j.value("patience", s.patience);
+  s.min_improvement = j.value("min_improvement", s.min_improvement);
   s.resize = j.value("resize", s.resize);
   s.crop = j.value("crop", s.crop);
   s.threads = j.value("threads", s.threads);
@@ -122,6 +133,7 @@ TrainSettings TrainSettings::from_json(const nlohmann::json& j) {
   s.log_every = j.value("log_every", s.log_every);
   s.checkpoint_every = j.value("checkpoint_every", s.checkpoint_every);
   s.cache_mib = j.value("cache_mib", s.cache_mib);
+  s.dataset_fingerprint = str("dataset_fingerprint");
   return s;
 }
 
@@ -163,6 +175,13 @@ void validate(const TrainSettings& s) {
   if (s.log_every <= 0 || s.checkpoint_every <= 0) fail("--log-every and --checkpoint-every must be positive");
   if (s.two_step && s.loss != LossKind::kReprojection) fail("--two-step is sigma then reprojection: use it with --loss reprojection");
   if (s.two_step && !s.init.empty()) fail("--two-step trains its own sigma stage: do not combine it with --init");
+  if (s.finetune_iterations < 0) fail("--finetune-iterations must not be negative");
+  if (s.finetune_iterations > 0 && !s.two_step) {
+    fail("--finetune-iterations is the length of --two-step's reprojection stage: use it with --two-step");
+  }
+  if (!(s.s_lr >= 0)) fail("--s-lr must not be negative (0: the same rate as --lr)");
+  if (s.patience <= 0) fail("--patience must be positive");
+  if (!(s.min_improvement >= 0 && s.min_improvement < 1)) fail("--min-improvement must be in [0, 1)");
   if (s.device != "cpu" && s.device.rfind("cuda", 0) != 0) fail("--device must be cpu or cuda[:N]");
   parse_backbone(s.backbone);
   geomloss::Norm::parse(s.norm);
@@ -198,7 +217,7 @@ StepLosses stage_loss(LossKind loss, const TrainSettings& s, const PoseOutput& o
       break;
     case LossKind::kReprojection: {
       auto [per_image, count] = torch_ops::reprojection_loss(
-          x, q, b.x, b.q, b.points, b.offsets, b.intrinsics, b.image_sizes, s.norm, s.margin);
+          x, q, b.x, b.q, b.points, b.offsets, b.intrinsics, b.image_bounds, s.norm, s.margin);
       // The mean over images that use at least one point: images whose points all left the
       // view give 0 and must not dilute the others.
       const auto used_images = (count > 0).sum().clamp_min(1).to(per_image.dtype());
@@ -275,7 +294,47 @@ TrainSettings effective_settings(const TrainSettings& given, bool resume) {
   stored.workers = given.workers;
   stored.device = given.device;
   stored.out = run_dir;
+  stored.allow_other_dataset = given.allow_other_dataset;
   return stored;
+}
+
+// The plateau test of --until-converged: an exponential mean of the logged losses (weight
+// kNewest for the newest line) and the last iteration that improved its best value by the
+// relative min_improvement.
+class PlateauTest {
+ public:
+  static constexpr double kNewest = 0.2;
+  explicit PlateauTest(double min_improvement) : min_improvement_(min_improvement) {}
+
+  void add(std::int64_t iteration, double loss) {
+    smoothed_ = started_ ? kNewest * loss + (1 - kNewest) * smoothed_ : loss;
+    if (!started_ || smoothed_ < best_ * (1 - min_improvement_) - 1e-300) {
+      best_ = smoothed_;
+      last_improvement_ = iteration;
+    }
+    started_ = true;
+  }
+  // True once `patience` iterations have passed since the last improvement.
+  bool plateaued(std::int64_t iteration, std::int64_t patience) const {
+    return started_ && iteration - last_improvement_ >= patience;
+  }
+  double smoothed() const { return smoothed_; }
+  std::int64_t last_improvement() const { return last_improvement_; }
+
+ private:
+  double min_improvement_;
+  bool started_ = false;
+  double smoothed_ = 0, best_ = 0;
+  std::int64_t last_improvement_ = 0;
+};
+
+// Refuses a network trained on other data than `fingerprint` unless the user allows it.
+void check_same_dataset(const TrainSettings& settings, const std::string& network_fingerprint,
+                        const std::string& fingerprint, const std::string& what) {
+  if (network_fingerprint.empty() || network_fingerprint == fingerprint || settings.allow_other_dataset) return;
+  throw std::runtime_error(what + " was trained on a dataset with fingerprint " + network_fingerprint + ", but " +
+                           settings.data.string() + " has fingerprint " + fingerprint +
+                           " (other images, labels or split); pass --allow-other-dataset to use it anyway");
 }
 
 // One run of train(): everything set up before the first step, then the stages.
@@ -339,6 +398,9 @@ class TrainingRun {
 
   void make_loader() {
     const datasets::Dataset dataset = datasets::read_dataset(settings_.data);
+    fingerprint_ = datasets::dataset_fingerprint(dataset);
+    if (resume_) check_same_dataset(settings_, settings_.dataset_fingerprint, fingerprint_, "the run " + run_dir_.string());
+    settings_.dataset_fingerprint = fingerprint_;
     SampleOptions sample_options;
     sample_options.with_points = std::find(stages_.begin(), stages_.end(), LossKind::kReprojection) != stages_.end();
     sample_options.max_points_per_image = settings_.points_per_image;
@@ -361,10 +423,12 @@ class TrainingRun {
     lo.identity_intrinsics = settings_.identity_intrinsics;
     loader_ = std::make_unique<BatchLoader>(std::move(samples), lo);
     per_epoch_ = loader_->batches_per_epoch();
-    stage_iterations_ = settings_.iterations > 0
-                            ? settings_.iterations
-                            : std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(settings_.epochs * per_epoch_)));
-    total_iterations_ = stage_iterations_ * static_cast<std::int64_t>(stages_.size());
+    const std::int64_t first = settings_.iterations > 0
+                                   ? settings_.iterations
+                                   : std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(settings_.epochs * per_epoch_)));
+    stage_begin_ = {0, first};
+    if (stages_.size() > 1) stage_begin_.push_back(first + (settings_.finetune_iterations > 0 ? settings_.finetune_iterations : first));
+    total_iterations_ = stage_begin_.back();
   }
 
   // Where a resumed run continues: the latest checkpoint's iteration and stage.
@@ -373,7 +437,7 @@ class TrainingRun {
     const CheckpointState st = load_checkpoint(latest_, *model_, nullptr, true);
     start_iteration_ = st.iteration;
     start_stage_ = static_cast<std::size_t>(st.stage);
-    if (start_iteration_ >= stage_iterations_ * static_cast<std::int64_t>(start_stage_ + 1)) ++start_stage_;
+    if (start_iteration_ >= stage_begin_[start_stage_ + 1]) ++start_stage_;
     note("resuming " + run_dir_.string() + " at iteration " + std::to_string(start_iteration_));
   }
 
@@ -388,6 +452,7 @@ class TrainingRun {
     if (settings_.init.empty()) return;
     const auto file = resolve_checkpoint(settings_.init);
     const auto init_settings = TrainSettings::from_json(nlohmann::json::parse(checkpoint_settings(file)));
+    check_same_dataset(settings_, init_settings.dataset_fingerprint, fingerprint_, "--init " + file.string());
     if (init_settings.backbone != settings_.backbone) {
       throw std::runtime_error("--init " + file.string() + " is a " + init_settings.backbone + " network, not " +
                                settings_.backbone);
@@ -441,14 +506,9 @@ class TrainingRun {
   // ended the process's share of steps (the result is then not recorded).
   StageResult run_stage(std::size_t si, bool* stopped) {
     const LossKind loss = stages_[si];
-    const std::int64_t stage_begin = stage_iterations_ * static_cast<std::int64_t>(si);
-    const std::int64_t stage_end = stage_begin + stage_iterations_;
-    std::vector<torch::Tensor> params = model_->parameters();
-    if (loss == LossKind::kSigma) {
-      params.push_back(weighting_->s_x);
-      params.push_back(weighting_->s_q);
-    }
-    torch::optim::Adam optimizer(params, torch::optim::AdamOptions(settings_.lr));
+    const std::int64_t stage_begin = stage_begin_[si];
+    const std::int64_t stage_end = stage_begin_[si + 1];
+    torch::optim::Adam optimizer = make_optimizer(loss);
     std::int64_t it = stage_begin;
     if (resume_ && si == start_stage_ && start_iteration_ > stage_begin) {
       const CheckpointState st = load_checkpoint(latest_, *model_, &optimizer, true);
@@ -469,6 +529,9 @@ class TrainingRun {
     const bool from_init = si > 0 || !settings_.init.empty() || !settings_.pretrained.empty();
     const auto stage_start = Clock::now();
     const std::int64_t stage_first = it;
+    PlateauTest plateau(settings_.min_improvement);
+    for (const nlohmann::json& e : stage_log) plateau.add(e["iteration"].get<std::int64_t>(), e["loss"].get<double>());
+    bool converged_early = false;
     Window window;
     model_->train();
     for (; it < stage_end; ++it) {
@@ -495,6 +558,18 @@ class TrainingRun {
         stage_log.push_back(e);
         report_progress(loss, finished, e, b.images.size(0));
         window = Window{};
+        plateau.add(finished, e["loss"].get<double>());
+        converged_early = settings_.until_converged && finished < stage_end && plateau.plateaued(finished, settings_.patience);
+      }
+      if (converged_early) {
+        // Recorded as the stage's end, so a resume goes on with the next stage.
+        save(latest_, stage_end);
+        stage.message = "converged: the smoothed loss (" + std::to_string(plateau.smoothed()) +
+                        ") has not fallen by " + std::to_string(100 * settings_.min_improvement) + " % since iteration " +
+                        std::to_string(plateau.last_improvement()) + " (patience " + std::to_string(settings_.patience) + ")";
+        note("the " + stage.loss + " stage " + stage.message + "; stopped at iteration " + std::to_string(finished));
+        ++it;
+        break;
       }
       if (finished % settings_.checkpoint_every == 0 || finished == stage_end) save(latest_, finished);
       if (hooks_.stop_after > 0 && done_here_ >= hooks_.stop_after) {
@@ -507,9 +582,15 @@ class TrainingRun {
     const std::int64_t ran = it - stage_first;
     stage.seconds_per_epoch = ran > 0 ? stage.seconds / (static_cast<double>(ran) / per_epoch_) : 0.0;
     if (!stage_log.empty()) stage.final = stage_log.back();
+    if (settings_.until_converged && stage.status == RunStatus::kFinished && !converged_early) {
+      stage.message = "reached the cap of " + std::to_string(stage_end - stage_begin) +
+                      " iterations before the smoothed loss plateaued";
+      note("the " + stage.loss + " stage " + stage.message);
+    }
     if (stage.status == RunStatus::kFinished) {
-      stage.message = convergence_problem(stage_log, from_init, loss == LossKind::kReprojection);
-      if (!stage.message.empty()) {
+      const std::string problem = convergence_problem(stage_log, from_init, loss == LossKind::kReprojection);
+      if (!problem.empty()) {
+        stage.message = problem;
         stage.status = RunStatus::kNotConverged;
         note("the " + stage.loss + " stage did not converge: " + stage.message);
       }
@@ -519,6 +600,24 @@ class TrainingRun {
       }
     }
     return stage;
+  }
+
+  // Adam over the network (and s_x, s_q in a sigma stage). With a separate --s-lr the log
+  // variances are a second parameter group at that rate; otherwise one group, as the paper.
+  torch::optim::Adam make_optimizer(LossKind loss) {
+    std::vector<torch::Tensor> params = model_->parameters();
+    const bool with_s = loss == LossKind::kSigma;
+    const bool separate = with_s && settings_.s_lr > 0 && settings_.s_lr != settings_.lr;
+    if (with_s && !separate) {
+      params.push_back(weighting_->s_x);
+      params.push_back(weighting_->s_q);
+    }
+    torch::optim::Adam optimizer(params, torch::optim::AdamOptions(settings_.lr));
+    if (separate) {
+      optimizer.add_param_group(torch::optim::OptimizerParamGroup(
+          {weighting_->s_x, weighting_->s_q}, std::make_unique<torch::optim::AdamOptions>(settings_.s_lr)));
+    }
+    return optimizer;
   }
 
   void write_summary(const TrainResult& result) const {
@@ -547,7 +646,9 @@ class TrainingRun {
   torch::Device device_ = torch::kCPU;
   std::vector<LossKind> stages_;
   std::unique_ptr<BatchLoader> loader_;
-  std::int64_t per_epoch_ = 0, stage_iterations_ = 0, total_iterations_ = 0;
+  std::int64_t per_epoch_ = 0, total_iterations_ = 0;
+  std::vector<std::int64_t> stage_begin_;  // stage si runs [stage_begin_[si], stage_begin_[si + 1])
+  std::string fingerprint_;                // of the dataset this run trains on
   PoseNet model_{nullptr};
   torch_ops::HomoscedasticWeighting weighting_{nullptr};
   std::string settings_json_;

@@ -4,6 +4,8 @@
 // as PoseNet regresses it, and precompute t = -R x so a point costs one matrix product.
 #pragma once
 
+#include <limits>
+
 #include "geomloss/quaternion.h"
 #include "geomloss/scalar.h"
 
@@ -15,11 +17,27 @@ struct PinholeIntrinsics {
   double fx = 1, fy = 1, cx = 0, cy = 0;
 };
 
-// The image rectangle a projection must fall in: [-margin, width + margin] x
-// [-margin, height + margin], in the coordinates K produces. A width or height <= 0
-// disables the bounds test (useful with the identity K, whose coordinates are unbounded).
+// The image rectangle a projection must fall in, [u_min - margin, u_max + margin] x
+// [v_min - margin, v_max + margin], in the coordinates K produces: [0, w] x [0, h] with the
+// pixel intrinsics of a w x h image; with the paper's identity K, the same image's rectangle
+// in normalised coordinates, [-cx/fx, (w - cx)/fx] x [-cy/fy, (h - cy)/fy] (normalised()).
+// An infinite side is not tested (the default: no bounds at all).
 struct ImageBounds {
-  double width = 0, height = 0;
+  static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+  // Four sides, never two sizes: ImageBounds{640, 480} does not compile (use pixels()).
+  constexpr ImageBounds() = default;
+  constexpr ImageBounds(double u_lo, double u_hi, double v_lo, double v_hi)
+      : u_min(u_lo), u_max(u_hi), v_min(v_lo), v_max(v_hi) {}
+
+  double u_min = -kInfinity, u_max = kInfinity, v_min = -kInfinity, v_max = kInfinity;
+
+  // [0, width] x [0, height], pixels.
+  static ImageBounds pixels(double width, double height) { return {0, width, 0, height}; }
+  // The pixel rectangle of a width x height image of camera K in normalised coordinates.
+  static ImageBounds normalised(const PinholeIntrinsics& K, double width, double height) {
+    return {-K.cx / K.fx, (width - K.cx) / K.fx, -K.cy / K.fy, (height - K.cy) / K.fy};
+  }
 };
 
 // World-to-camera transform p_cam = R g + t, R row-major.
@@ -61,11 +79,13 @@ void project_camera_point(const T p[3], const PinholeIntrinsics& K, T uv[2]) {
   uv[1] = p[1] * inv_z * T(K.fy) + T(K.cy);
 }
 
-// Written as "not inside" so a NaN coordinate counts as outside.
+// A NaN coordinate is outside any finite side (and passes an untested one, so a diverged
+// prediction still produces a NaN loss rather than silently using no point).
 inline bool within_bounds(double u, double v, const ImageBounds& bounds, double margin) {
-  if (bounds.width > 0 && !(u >= -margin && u <= bounds.width + margin)) return false;
-  if (bounds.height > 0 && !(v >= -margin && v <= bounds.height + margin)) return false;
-  return true;
+  auto inside = [margin](double x, double lo, double hi) {
+    return (lo == -ImageBounds::kInfinity || x >= lo - margin) && (hi == ImageBounds::kInfinity || x <= hi + margin);
+  };
+  return inside(u, bounds.u_min, bounds.u_max) && inside(v, bounds.v_min, bounds.v_max);
 }
 
 // pi(x, q, g) for a camera given by its transform: returns false, leaving uv unset, when

@@ -140,7 +140,8 @@ template <typename S>
   for (std::int64_t b = begin; b < end; ++b) {
     const S* k = batch.intrinsics + 4 * b;
     const PinholeIntrinsics K{k[0], k[1], k[2], k[3]};
-    const ImageBounds bounds{batch.image_sizes[2 * b], batch.image_sizes[2 * b + 1]};
+    const double* v = batch.image_bounds + 4 * b;
+    const ImageBounds bounds(v[0], v[1], v[2], v[3]);
     const std::int64_t first = batch.offsets[b];
     const std::int64_t n = batch.offsets[b + 1] - first;
     const S* points = batch.points + 3 * first;

@@ -54,8 +54,8 @@ struct ReprojectionBatch {
   const S* q_label = nullptr;          // [B, 4]
   const S* points = nullptr;           // [P, 3] world points, concatenated over images
   const std::int64_t* offsets = nullptr;  // [B + 1], offsets[0] = 0, offsets[B] = P
-  const S* intrinsics = nullptr;       // [B, 4] fx, fy, cx, cy (pixels)
-  const double* image_sizes = nullptr;  // [B, 2] width, height (pixels)
+  const S* intrinsics = nullptr;       // [B, 4] fx, fy, cx, cy (pixels, or 1 1 0 0 for K = I)
+  const double* image_bounds = nullptr;  // [B, 4] u_min, u_max, v_min, v_max (K's coordinates)
   ReprojectionOptions options;
 };
 

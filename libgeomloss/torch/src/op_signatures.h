@@ -28,7 +28,7 @@ using QuaternionAngleError = Tensor(const Tensor& q1, const Tensor& q2);
 using ReprojectionLoss = std::tuple<Tensor, Tensor>(
     const Tensor& x_pred, const Tensor& q_pred, const Tensor& x_label, const Tensor& q_label,
     const Tensor& points, const Tensor& offsets, const Tensor& intrinsics,
-    const Tensor& image_sizes, Str norm, double margin);
+    const Tensor& image_bounds, Str norm, double margin);
 
 // Internal operators (CPU only): the value and the per-sample Jacobian [B, N] in one Jet
 // pass. The Autograd kernels call them when a gradient is needed.

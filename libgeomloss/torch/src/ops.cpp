@@ -47,10 +47,10 @@ at::Tensor quaternion_angle_error(const at::Tensor& q1, const at::Tensor& q2) {
 std::tuple<at::Tensor, at::Tensor> reprojection_loss(
     const at::Tensor& x_pred, const at::Tensor& q_pred, const at::Tensor& x_label,
     const at::Tensor& q_label, const at::Tensor& points, const at::Tensor& offsets,
-    const at::Tensor& intrinsics, const at::Tensor& image_sizes, const std::string& norm,
+    const at::Tensor& intrinsics, const at::Tensor& image_bounds, const std::string& norm,
     double margin) {
   static const auto op = sig::handle<sig::ReprojectionLoss>("geomloss::reprojection_loss");
-  return op.call(x_pred, q_pred, x_label, q_label, points, offsets, intrinsics, image_sizes,
+  return op.call(x_pred, q_pred, x_label, q_label, points, offsets, intrinsics, image_bounds,
                  norm, margin);
 }
 

@@ -178,11 +178,11 @@ struct ReprojectionLossFunction : public torch::autograd::Function<ReprojectionL
   static variable_list forward(AutogradContext* ctx, const Tensor& x_pred, const Tensor& q_pred,
                                const Tensor& x_label, const Tensor& q_label,
                                const Tensor& points, const Tensor& offsets,
-                               const Tensor& intrinsics, const Tensor& image_sizes, Str norm,
+                               const Tensor& intrinsics, const Tensor& image_bounds, Str norm,
                                double margin) {
     at::AutoDispatchBelowADInplaceOrView guard;
     auto [loss, count, jacobian] = reprojection_jac_op().call(
-        x_pred, q_pred, x_label, q_label, points, offsets, intrinsics, image_sizes, norm, margin);
+        x_pred, q_pred, x_label, q_label, points, offsets, intrinsics, image_bounds, norm, margin);
     ctx->save_for_backward({jacobian});
     ctx->mark_non_differentiable({count});
     return {loss, count};
@@ -258,21 +258,21 @@ Tensor quaternion_angle_error_autograd(const Tensor& q1, const Tensor& q2) {
 std::tuple<Tensor, Tensor> reprojection_loss_autograd(
     const Tensor& x_pred, const Tensor& q_pred, const Tensor& x_label, const Tensor& q_label,
     const Tensor& points, const Tensor& offsets, const Tensor& intrinsics,
-    const Tensor& image_sizes, Str norm, double margin) {
+    const Tensor& image_bounds, Str norm, double margin) {
   const char* op = "reprojection_loss";
   check_pose_cpu(op, x_pred, q_pred, x_label, q_label);
   check_cpu(op, "points", points);
   check_cpu(op, "offsets", offsets);
   check_cpu(op, "intrinsics", intrinsics);
-  check_cpu(op, "image_sizes", image_sizes);
+  check_cpu(op, "image_bounds", image_bounds);
   if (needs_grad(x_pred) || needs_grad(q_pred)) {
     variable_list out = ReprojectionLossFunction::apply(
-        x_pred, q_pred, x_label, q_label, points, offsets, intrinsics, image_sizes, norm, margin);
+        x_pred, q_pred, x_label, q_label, points, offsets, intrinsics, image_bounds, norm, margin);
     return {out[0], out[1]};
   }
   at::AutoDispatchBelowADInplaceOrView guard;
   return reprojection_op().call(x_pred, q_pred, x_label, q_label, points, offsets, intrinsics,
-                                image_sizes, norm, margin);
+                                image_bounds, norm, margin);
 }
 
 static_assert(std::is_same_v<decltype(position_loss_autograd), sig::PositionLoss>);

@@ -114,15 +114,24 @@ class Checker {
     return c;
   }
 
-  // Width and height per image, any real or integer dtype, returned as float64.
-  Tensor image_sizes(const char* name, const Tensor& t) {
+  // (u_min, u_max, v_min, v_max) per image, any real or integer dtype, returned as float64:
+  // no NaN; an infinite side is not tested; a finite side pair must not be reversed.
+  Tensor image_bounds(const char* name, const Tensor& t) {
     defined_on_cpu(name, t);
     TORCH_CHECK(at::isFloatingType(t.scalar_type()) || at::isIntegralType(t.scalar_type(), false),
                 op_, ": ", name, " must be a real or integer tensor, got ", t.scalar_type());
-    TORCH_CHECK(t.dim() == 2 && t.size(0) == batch_ && t.size(1) == 2, op_, ": ", name,
-                " must have shape [B, 2] = [", batch_, ", 2] (B from ", batch_source_,
+    TORCH_CHECK(t.dim() == 2 && t.size(0) == batch_ && t.size(1) == 4, op_, ": ", name,
+                " must have shape [B, 4] = [", batch_, ", 4] (u_min, u_max, v_min, v_max; B from ", batch_source_,
                 "), got ", shape_text(t.sizes()));
-    return finite(name, t.to(at::kDouble).contiguous());
+    const Tensor d = t.to(at::kDouble).contiguous();
+    TORCH_CHECK(!d.isnan().any().item<bool>(), op_, ": ", name, " contains NaN (use +-inf for an untested side)");
+    const double* v = d.data_ptr<double>();
+    for (std::int64_t b = 0; b < batch_; ++b) {
+      TORCH_CHECK(v[4 * b] <= v[4 * b + 1] && v[4 * b + 2] <= v[4 * b + 3], op_, ": ", name, "[", b,
+                  "] = (", v[4 * b], ", ", v[4 * b + 1], ", ", v[4 * b + 2], ", ", v[4 * b + 3],
+                  ") must have u_min <= u_max and v_min <= v_max");
+    }
+    return d;
   }
 
   void finite_number(const char* name, double value) {
@@ -380,14 +389,14 @@ std::tuple<Tensor, Tensor> quaternion_angle_error_jacobian_cpu(const Tensor& q1,
 std::tuple<Tensor, Tensor, Tensor> reprojection_impl(
     const Tensor& x_pred_in, const Tensor& q_pred_in, const Tensor& x_label_in,
     const Tensor& q_label_in, const Tensor& points_in, const Tensor& offsets_in,
-    const Tensor& intrinsics_in, const Tensor& image_sizes_in, Str norm_text, double margin,
+    const Tensor& intrinsics_in, const Tensor& image_bounds_in, Str norm_text, double margin,
     bool with_jacobian) {
   Checker c("reprojection_loss");
   const PoseInputs in = check_pose(c, x_pred_in, q_pred_in, x_label_in, q_label_in);
   const Tensor points = c.rows("points", points_in, 3, /*batch_rows=*/false);
   const Tensor offsets = c.offsets("offsets", offsets_in, points.size(0));
   const Tensor intrinsics = c.rows("intrinsics", intrinsics_in, 4);
-  const Tensor image_sizes = c.image_sizes("image_sizes", image_sizes_in);
+  const Tensor image_bounds = c.image_bounds("image_bounds", image_bounds_in);
   c.finite_number("margin", margin);
   ReprojectionOptions options;
   options.norm = c.norm(norm_text);
@@ -411,7 +420,7 @@ std::tuple<Tensor, Tensor, Tensor> reprojection_impl(
     batch.points = points.data_ptr<scalar_t>();
     batch.offsets = offsets.data_ptr<std::int64_t>();
     batch.intrinsics = k;
-    batch.image_sizes = image_sizes.data_ptr<double>();
+    batch.image_bounds = image_bounds.data_ptr<double>();
     batch.options = options;
     scalar_t* out = loss.data_ptr<scalar_t>();
     std::int64_t* used = count.data_ptr<std::int64_t>();
@@ -428,18 +437,18 @@ std::tuple<Tensor, Tensor> reprojection_loss_cpu(const Tensor& x_pred, const Ten
                                                  const Tensor& x_label, const Tensor& q_label,
                                                  const Tensor& points, const Tensor& offsets,
                                                  const Tensor& intrinsics,
-                                                 const Tensor& image_sizes, Str norm,
+                                                 const Tensor& image_bounds, Str norm,
                                                  double margin) {
   auto r = reprojection_impl(x_pred, q_pred, x_label, q_label, points, offsets, intrinsics,
-                             image_sizes, norm, margin, false);
+                             image_bounds, norm, margin, false);
   return {std::get<0>(r), std::get<1>(r)};
 }
 std::tuple<Tensor, Tensor, Tensor> reprojection_loss_jacobian_cpu(
     const Tensor& x_pred, const Tensor& q_pred, const Tensor& x_label, const Tensor& q_label,
     const Tensor& points, const Tensor& offsets, const Tensor& intrinsics,
-    const Tensor& image_sizes, Str norm, double margin) {
+    const Tensor& image_bounds, Str norm, double margin) {
   return reprojection_impl(x_pred, q_pred, x_label, q_label, points, offsets, intrinsics,
-                           image_sizes, norm, margin, true);
+                           image_bounds, norm, margin, true);
 }
 
 }  // namespace
@@ -461,7 +470,7 @@ TORCH_LIBRARY(geomloss, m) {
   m.def("quaternion_angle_error(Tensor q1, Tensor q2) -> Tensor");
   m.def(
       "reprojection_loss(Tensor x_pred, Tensor q_pred, Tensor x_label, Tensor q_label, "
-      "Tensor points, Tensor offsets, Tensor intrinsics, Tensor image_sizes, "
+      "Tensor points, Tensor offsets, Tensor intrinsics, Tensor image_bounds, "
       "str norm=\"l1\", float margin=0.) -> (Tensor loss, Tensor count)");
 
   // Internal: the value and the per-sample Jacobian [B, N] of the differentiable inputs, from
@@ -479,7 +488,7 @@ TORCH_LIBRARY(geomloss, m) {
   m.def("_quaternion_angle_error_jacobian(Tensor q1, Tensor q2) -> (Tensor, Tensor)");
   m.def(
       "_reprojection_loss_jacobian(Tensor x_pred, Tensor q_pred, Tensor x_label, "
-      "Tensor q_label, Tensor points, Tensor offsets, Tensor intrinsics, Tensor image_sizes, "
+      "Tensor q_label, Tensor points, Tensor offsets, Tensor intrinsics, Tensor image_bounds, "
       "str norm, float margin) -> (Tensor, Tensor, Tensor)");
 }
 

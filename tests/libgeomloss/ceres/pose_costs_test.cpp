@@ -41,7 +41,7 @@ using geomloss::ceres_adapter::ReprojectionBetweenPosesCost;
 constexpr double kPi = 3.14159265358979323846;
 
 PinholeIntrinsics realistic_intrinsics() { return {500, 500, 320, 240}; }
-ImageBounds realistic_bounds() { return {640, 480}; }
+ImageBounds realistic_bounds() { return ImageBounds::pixels(640, 480); }
 
 struct Pose {
   double centre[3];
@@ -378,7 +378,7 @@ TEST(ReprojectionBetweenPosesCost, IdenticalPosesGiveZero) {
 
 TEST(ReprojectionBetweenPosesCost, ExcludedPointGivesZeroResidualAndJacobian) {
   const PinholeIntrinsics K{100, 100, 320, 240};
-  const ImageBounds bounds{640, 480};
+  const ImageBounds bounds = ImageBounds::pixels(640, 480);
   const double q[4] = {1, 0, 0, 0};
   const double origin[3] = {0, 0, 0};
   const double behind_a[3] = {0, 0, 20};  // a camera at z = 20 has g = (0, 0, 10) behind it

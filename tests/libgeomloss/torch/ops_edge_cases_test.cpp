@@ -37,7 +37,7 @@ std::tuple<at::Tensor, at::Tensor> reproject(const ReprojectionBatch& s,
                                              const std::string& norm = "l1",
                                              double margin = 0.0) {
   return ops::reprojection_loss(s.x_pred, s.q_pred, s.x_label, s.q_label, s.points, s.offsets,
-                                s.intrinsics, s.image_sizes, norm, margin);
+                                s.intrinsics, s.image_bounds, norm, margin);
 }
 
 // Loss and gradients (x_pred, q_pred) of sum(loss).
@@ -155,8 +155,7 @@ TEST(TorchOpsEdgeCases, NanOrInfInputMessageNamesTheArgument) {
   const std::vector<std::pair<std::string, at::Tensor ReprojectionBatch::*>> fields = {
       {"x_pred", &ReprojectionBatch::x_pred},         {"q_pred", &ReprojectionBatch::q_pred},
       {"x_label", &ReprojectionBatch::x_label},       {"q_label", &ReprojectionBatch::q_label},
-      {"points", &ReprojectionBatch::points},         {"intrinsics", &ReprojectionBatch::intrinsics},
-      {"image_sizes", &ReprojectionBatch::image_sizes}};
+      {"points", &ReprojectionBatch::points},         {"intrinsics", &ReprojectionBatch::intrinsics}};
   for (const double bad : {std::nan(""), HUGE_VAL, -HUGE_VAL}) {
     for (const auto& [name, field] : fields) {
       SCOPED_TRACE(name + " = " + std::to_string(bad));
@@ -171,6 +170,18 @@ TEST(TorchOpsEdgeCases, NanOrInfInputMessageNamesTheArgument) {
                    {"reprojection_loss: " + name + " contains NaN or Inf"});
     }
   }
+  // Image bounds may be infinite (an untested side), never NaN, never reversed.
+  ReprojectionBatch b = s;
+  b.image_bounds = s.image_bounds.clone();
+  b.image_bounds.view({-1})[1] = std::nan("");
+  expect_error([&] { reproject(b); }, {"reprojection_loss: image_bounds contains NaN"});
+  b.image_bounds = s.image_bounds.clone();
+  b.image_bounds[1][0] = 500;  // u_min above u_max
+  expect_error([&] { reproject(b); }, {"reprojection_loss: image_bounds[1] = (500, ", "must have u_min <= u_max"});
+  b.image_bounds = s.image_bounds.clone();
+  b.image_bounds.index_put_({torch::indexing::Slice(), 0}, -HUGE_VAL);
+  b.image_bounds.index_put_({torch::indexing::Slice(), 1}, HUGE_VAL);
+  EXPECT_NO_THROW(reproject(b));
   const auto p = make_poses(3, 46);
   const auto nan_row = [](at::Tensor t) {
     t = t.clone();
@@ -219,8 +230,8 @@ TEST(TorchOpsEdgeCases, MismatchedShapesMessageNamesTheArgument) {
       [&] { reproject(with(&ReprojectionBatch::intrinsics, s.intrinsics.narrow(1, 0, 3))); },
       {"reprojection_loss: intrinsics must have shape [B, 4]"});
   expect_error(
-      [&] { reproject(with(&ReprojectionBatch::image_sizes, s.image_sizes.narrow(0, 0, 1))); },
-      {"reprojection_loss: image_sizes must have shape [B, 2]"});
+      [&] { reproject(with(&ReprojectionBatch::image_bounds, s.image_bounds.narrow(0, 0, 1))); },
+      {"reprojection_loss: image_bounds must have shape [B, 4]"});
   expect_error([&] { reproject(with(&ReprojectionBatch::offsets, s.offsets.narrow(0, 0, 3))); },
                {"reprojection_loss: offsets must have shape [B + 1] = [4]", "got [3]"});
 
@@ -275,9 +286,9 @@ TEST(TorchOpsEdgeCases, DtypeMismatchNamesTheArgument) {
   b.x_pred = s.x_pred.to(torch::kHalf);
   expect_error([&] { reproject(b); },
                {"reprojection_loss: x_pred must be float32 or float64, got Half"});
-  // Integer image sizes are accepted.
+  // Integer image bounds are accepted.
   b = s;
-  b.image_sizes = s.image_sizes.to(torch::kLong);
+  b.image_bounds = s.image_bounds.to(torch::kLong);
   EXPECT_TRUE(torch::equal(std::get<0>(reproject(b)), std::get<0>(reproject(s))));
 }
 

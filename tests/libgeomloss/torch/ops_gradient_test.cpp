@@ -102,7 +102,7 @@ TEST(TorchOpsGradient, ReprojectionLoss) {
                                                       in[6], in[7], norm, margin));
           },
           {s.x_pred, s.q_pred, s.x_label, s.q_label, s.points, s.offsets, s.intrinsics,
-           s.image_sizes},
+           s.image_bounds},
           {0, 1});
     }
   }
@@ -117,7 +117,7 @@ TEST(TorchOpsGradient, LabelsAndSceneReceiveNoGradient) {
   s.x_pred.set_requires_grad(true);
   auto [loss, count] = ops::reprojection_loss(s.x_pred, s.q_pred, constants[0], constants[1],
                                               constants[2], s.offsets, constants[3],
-                                              s.image_sizes);
+                                              s.image_bounds);
   std::vector<at::Tensor> wrt = constants;
   wrt.push_back(s.x_pred);
   const auto grads = torch::autograd::grad({loss.sum()}, wrt, {}, false, false,

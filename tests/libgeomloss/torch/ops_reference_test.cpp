@@ -106,7 +106,7 @@ TEST(TorchOpsReference, ReprojectionLossCountAndGradients) {
     for (double margin : {0.0, 20.0}) {
       SCOPED_TRACE("margin " + std::to_string(margin));
       const Inputs inputs{s.x_pred,  s.q_pred,  s.x_label,    s.q_label,
-                          s.points,  s.offsets, s.intrinsics, s.image_sizes};
+                          s.points,  s.offsets, s.intrinsics, s.image_bounds};
       expect_same(
           [&](const Inputs& in) {
             return std::get<0>(ops::reprojection_loss(in[0], in[1], in[2], in[3], in[4], in[5],
@@ -119,10 +119,10 @@ TEST(TorchOpsReference, ReprojectionLossCountAndGradients) {
           inputs, {0, 1});
       const auto [loss, count] = ops::reprojection_loss(
           s.x_pred, s.q_pred, s.x_label, s.q_label, s.points, s.offsets, s.intrinsics,
-          s.image_sizes, n, margin);
+          s.image_bounds, n, margin);
       const auto [ref_loss, ref_count] = ref::reprojection_loss(
           s.x_pred, s.q_pred, s.x_label, s.q_label, s.points, s.offsets, s.intrinsics,
-          s.image_sizes, n, margin);
+          s.image_bounds, n, margin);
       EXPECT_EQ(count.scalar_type(), at::kLong);
       EXPECT_TRUE(torch::equal(count, ref_count)) << count << ref_count;
       // The scene really exercises the exclusion tests: some points are dropped, most kept.
@@ -147,9 +147,9 @@ TEST(TorchOpsReference, Float32ReprojectionAgreesWithFloat64Reference) {
                                               in[7], "l1", 0.0));
   };
   const Inputs in32{s32.x_pred, s32.q_pred, s32.x_label, s32.q_label,
-                    s32.points, s32.offsets, s32.intrinsics, s32.image_sizes};
+                    s32.points, s32.offsets, s32.intrinsics, s32.image_bounds};
   const Inputs in64{s64.x_pred, s64.q_pred, s64.x_label, s64.q_label,
-                    s64.points, s64.offsets, s64.intrinsics, s64.image_sizes};
+                    s64.points, s64.offsets, s64.intrinsics, s64.image_bounds};
   const at::Tensor value32 = op(in32);
   EXPECT_EQ(value32.scalar_type(), at::kFloat);
   EXPECT_TRUE(AllClose(value32, reference(in64), 1e-4));
@@ -161,7 +161,7 @@ TEST(TorchOpsReference, Float32ReprojectionAgreesWithFloat64Reference) {
   // With a gradient needed the value comes from the Jet<float> pass; it is the float pass'.
   const at::Tensor x = s32.x_pred.clone().set_requires_grad(true);
   EXPECT_TRUE(torch::equal(op({x, s32.q_pred, s32.x_label, s32.q_label, s32.points,
-                               s32.offsets, s32.intrinsics, s32.image_sizes})
+                               s32.offsets, s32.intrinsics, s32.image_bounds})
                                .detach(),
                            value32));
 }
@@ -183,7 +183,7 @@ TEST(TorchOpsReference, ResultsDoNotDependOnThreadCount) {
   auto run = [&] {
     const at::Tensor x = s.x_pred.clone().set_requires_grad(true);
     auto [loss, count] = ops::reprojection_loss(x, s.q_pred, s.x_label, s.q_label, s.points,
-                                                s.offsets, s.intrinsics, s.image_sizes);
+                                                s.offsets, s.intrinsics, s.image_bounds);
     const at::Tensor grad = torch::autograd::grad({loss.sum()}, {x})[0];
     const at::Tensor beta = ops::beta_loss(p.x_pred, p.q_pred, p.x_label, p.q_label);
     return std::vector<at::Tensor>{loss.detach(), count, grad, beta};

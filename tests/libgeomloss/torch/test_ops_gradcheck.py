@@ -48,13 +48,13 @@ def rotation(q):
 def random_scene(counts, generator):
     """Points drawn in each label camera: pixels over [-40, size + 40], some behind."""
     x_pred, q_pred, x_label, q_label = random_poses(len(counts), generator, noise=0.05)
-    points, intrinsics, sizes = [], [], []
+    points, intrinsics, bounds = [], [], []
     for b, n in enumerate(counts):
         fx, fy = 180 + 40 * torch.rand(2, generator=generator, dtype=torch.float64)
         width, height = (240.0, 200.0) if b % 2 else (224.0, 224.0)
         cx, cy = width / 2, height / 2
         intrinsics.append([fx.item(), fy.item(), cx, cy])
-        sizes.append([width, height])
+        bounds.append([0.0, width, 0.0, height])
         u = -40 + (width + 80) * torch.rand(n, generator=generator, dtype=torch.float64)
         v = -40 + (height + 80) * torch.rand(n, generator=generator, dtype=torch.float64)
         z = 1 + 19 * torch.rand(n, generator=generator, dtype=torch.float64)
@@ -65,17 +65,17 @@ def random_scene(counts, generator):
     return (x_pred, q_pred, x_label, q_label, torch.cat(points) if points else
             torch.zeros(0, 3, dtype=torch.float64), offsets,
             torch.tensor(intrinsics, dtype=torch.float64),
-            torch.tensor(sizes, dtype=torch.float64))
+            torch.tensor(bounds, dtype=torch.float64))
 
 
 def python_reprojection_loss(x_pred, q_pred, x_label, q_label, points, offsets, intrinsics,
-                             image_sizes, norm="l1", margin=0.0, min_depth=1e-6):
+                             image_bounds, norm="l1", margin=0.0, min_depth=1e-6):
     """A per-image loop: the third implementation (after the op and tensor_reference)."""
     losses, counts = [], []
     for b in range(x_pred.shape[0]):
         g = points[offsets[b]:offsets[b + 1]]
         fx, fy, cx, cy = intrinsics[b]
-        width, height = image_sizes[b]
+        u_min, u_max, v_min, v_max = image_bounds[b]
 
         def pixels(x, q):
             p = (g - x) @ rotation(q[None])[0].T
@@ -87,7 +87,7 @@ def python_reprojection_loss(x_pred, q_pred, x_label, q_label, points, offsets, 
         uv_label, z_label = pixels(x_label[b], q_label[b])
         u, v = uv_pred.detach().unbind(-1)
         used = (z_pred > min_depth) & (z_label > min_depth)
-        used &= (u >= -margin) & (u <= width + margin) & (v >= -margin) & (v <= height + margin)
+        used &= (u >= u_min - margin) & (u <= u_max + margin) & (v >= v_min - margin) & (v <= v_max + margin)
         r = (uv_pred - uv_label)[used]
         if norm == "l1":
             per_point = r.abs().sum(-1)

@@ -60,7 +60,7 @@ inline PoseBatch make_poses(int64_t batch, std::uint64_t seed, at::ScalarType dt
 // pixels over [-40, width + 40] (so some fall outside the image), depths 1..20, and about
 // 10 % behind the camera; the predicted pose is the label perturbed.
 struct ReprojectionBatch {
-  at::Tensor x_pred, q_pred, x_label, q_label, points, offsets, intrinsics, image_sizes;
+  at::Tensor x_pred, q_pred, x_label, q_label, points, offsets, intrinsics, image_bounds;
 };
 
 inline ReprojectionBatch make_reprojection_batch(const std::vector<int64_t>& counts,
@@ -72,14 +72,14 @@ inline ReprojectionBatch make_reprojection_batch(const std::vector<int64_t>& cou
   std::mt19937_64 rng(seed + 1);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const at::Tensor xl = poses.x_label.contiguous(), ql = poses.q_label.contiguous();
-  std::vector<double> points, intrinsics, sizes;
+  std::vector<double> points, intrinsics, bounds;
   std::vector<int64_t> offsets{0};
   for (int64_t b = 0; b < batch; ++b) {
     const double fx = 180 + 40 * unit(rng), fy = 180 + 40 * unit(rng);
     const double width = b % 2 ? 240 : 224, height = b % 2 ? 200 : 224;
     const double cx = width / 2 + 5 * (unit(rng) - 0.5), cy = height / 2 + 5 * (unit(rng) - 0.5);
     intrinsics.insert(intrinsics.end(), {fx, fy, cx, cy});
-    sizes.insert(sizes.end(), {width, height});
+    bounds.insert(bounds.end(), {0, width, 0, height});
     const double* c = xl.data_ptr<double>() + 3 * b;
     const double* q = ql.data_ptr<double>() + 4 * b;
     const double q_inverse[4] = {q[0], -q[1], -q[2], -q[3]};
@@ -101,7 +101,7 @@ inline ReprojectionBatch make_reprojection_batch(const std::vector<int64_t>& cou
           num_points ? from_values(points, {num_points, 3}, dtype) : torch::zeros({0, 3}, dtype),
           torch::tensor(offsets, torch::kLong),
           from_values(intrinsics, {batch, 4}, dtype),
-          from_values(sizes, {batch, 2}, dtype)};
+          from_values(bounds, {batch, 4}, dtype)};
 }
 
 // |actual - expected| <= tolerance * max(1, |expected|) elementwise, reported with the worst

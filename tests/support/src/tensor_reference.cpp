@@ -114,7 +114,7 @@ at::Tensor quaternion_angle_error(const at::Tensor& q1, const at::Tensor& q2) {
 std::tuple<at::Tensor, at::Tensor> reprojection_loss(
     const at::Tensor& x_pred, const at::Tensor& q_pred, const at::Tensor& x_label,
     const at::Tensor& q_label, const at::Tensor& points, const at::Tensor& offsets,
-    const at::Tensor& intrinsics, const at::Tensor& image_sizes, const std::string& norm,
+    const at::Tensor& intrinsics, const at::Tensor& image_bounds, const std::string& norm,
     double margin, double min_depth) {
   const int64_t B = x_pred.size(0);
   const at::Tensor counts = offsets.narrow(0, 1, B) - offsets.narrow(0, 0, B);
@@ -154,12 +154,15 @@ std::tuple<at::Tensor, at::Tensor> reprojection_loss(
   const at::Tensor uv_label = pixels(p_label);
 
   const at::Tensor uv = uv_pred.detach();
-  const at::Tensor size = image_sizes.to(points.scalar_type());
-  const at::Tensor width = size.narrow(1, 0, 1), height = size.narrow(1, 1, 1);  // [B, 1]
-  const at::Tensor inside_u =
-      (width <= 0) | ((column(uv, 0) >= -margin) & (column(uv, 0) <= width + margin));
-  const at::Tensor inside_v =
-      (height <= 0) | ((column(uv, 1) >= -margin) & (column(uv, 1) <= height + margin));
+  // A side at +-inf is untested (a NaN coordinate passes it); a finite one rejects NaN.
+  const at::Tensor bounds = image_bounds.to(at::kDouble);
+  auto inside = [&](const at::Tensor& x, int64_t lo_col, int64_t hi_col) {
+    const at::Tensor lo = bounds.narrow(1, lo_col, 1), hi = bounds.narrow(1, hi_col, 1);  // [B, 1]
+    const at::Tensor xd = x.to(at::kDouble);
+    return (at::isinf(lo) | (xd >= lo - margin)) & (at::isinf(hi) | (xd <= hi + margin));
+  };
+  const at::Tensor inside_u = inside(column(uv, 0), 0, 1);
+  const at::Tensor inside_v = inside(column(uv, 1), 2, 3);
   const at::Tensor used = in_front & inside_u & inside_v;                   // [B, slots]
 
   const at::Tensor per_point = norm_last_dim(uv_pred - uv_label, norm);     // [B, slots]

@@ -126,6 +126,12 @@ DatasetMetadata write_dataset(const std::filesystem::path& dir, const sfm::Scene
                               const std::vector<std::string>& test, DatasetMetadata metadata,
                               const WriteDatasetOptions& options = {});
 
+// What identifies a dataset's content, whatever folder it is in: a 16-hex-digit hash of its
+// train and test image names in split order with their labels (centre and q, %.17g) and of
+// its frame offset. Runs and evaluation directories record it, so a network is never silently
+// evaluated, fine-tuned or resumed on other data.
+std::string dataset_fingerprint(const Dataset& dataset);
+
 // The name of the dataset at `dir` for tables and reports: its folder's name, with trailing
 // separators and "." components ignored ("data/kings/" and "data/kings/." are both "kings").
 std::string dataset_name(const std::filesystem::path& dir);

@@ -1,6 +1,9 @@
 // The report index of `geomloss tables`: REPORT_DIR/index.md, which links the table files and
 // shows the PNG plots, and REPORT_DIR/index.html, a self-contained page (tables as HTML,
 // plots inlined as base64 PNG data URIs, no scripts, no external files) that opens anywhere.
+// It opens with the answer (headline tables and key figures), then the preface, the tables,
+// the plots and notes; the evaluations it read and the appendix come last, folded, with paths
+// relative to the report so the folder can be moved.
 #pragma once
 
 #include <filesystem>
@@ -31,8 +34,11 @@ struct ReportSection {
 
 struct Report {
   std::string title = "geomloss evaluation report";
+  std::vector<ReportTable> headline;   // first
+  std::vector<ReportFigure> key_figures;
   std::vector<ReportSection> preface;
-  std::vector<std::string> sources;  // the evaluation directories, listed at the top
+  std::vector<std::string> sources;  // the evaluation directories, listed last (folded)
+  std::vector<ReportSection> appendix;  // after the sources, folded
   std::vector<ReportTable> tables;
   std::vector<ReportFigure> figures;
   std::vector<std::string> messages;  // what was skipped and why, listed at the end

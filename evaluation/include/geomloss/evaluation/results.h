@@ -45,6 +45,9 @@ struct EvalInfo {
   std::string split = "test";
   bool converged = true;     // false for a training run recorded as not converged
   nlohmann::json settings = nlohmann::json::object();  // the method's settings
+  // datasets::dataset_fingerprint of the data it was evaluated on (and, for a network, trained
+  // on); empty in directories written before fingerprints existed.
+  std::string dataset_fingerprint;
 
   nlohmann::json to_json() const;
   // The info keys of a summary.json; FormatError naming `path` and the key when one is

@@ -28,6 +28,12 @@ struct TablesReportOptions {
   // The index's title and sections before the tables (empty: the default title only).
   std::string title;
   std::vector<ReportSection> preface;
+  // Shown first, before the preface: the answer (a headline table, key figures; figure files
+  // must exist). Their tables are also written as STEM.md and STEM.csv.
+  std::vector<ReportTable> headline;
+  std::vector<ReportFigure> key_figures;
+  // Shown last and folded: steps, commands, timings.
+  std::vector<ReportSection> appendix;
 };
 
 struct TablesReportResult {

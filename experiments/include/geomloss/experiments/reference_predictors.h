@@ -10,6 +10,7 @@
 #include "geomloss/evaluation/results.h"
 #include "geomloss/localizer/localizer.h"
 #include "geomloss/localizer/map_builders.h"
+#include "geomloss/localizer/retrieval.h"
 
 namespace geomloss::experiments {
 
@@ -23,6 +24,17 @@ std::vector<evaluation::Prediction> mean_pose_predictions(const datasets::Datase
                                                           const std::string& split);
 evaluation::EvalInfo mean_pose_info(const datasets::Dataset& dataset, const std::string& scene,
                                     const std::string& split);
+
+// Image retrieval (localizer/retrieval.h): each image of the split takes the pose of its most
+// similar training image (photos read as stored, at their cameras' sizes).
+struct RetrievalRun {
+  std::vector<evaluation::Prediction> predictions;
+  nlohmann::json settings;
+};
+RetrievalRun run_retrieval(const datasets::Dataset& dataset, const std::string& split,
+                           const localizer::RetrievalOptions& options = {});
+evaluation::EvalInfo retrieval_info(const datasets::Dataset& dataset, const std::string& scene,
+                                    const std::string& split, const nlohmann::json& settings);
 
 // Where the baseline's map descriptors come from (localizer/map_builders.h).
 enum class MapSource { kAuto, kDatabase, kKeypoints, kTriangulate };
@@ -59,7 +71,7 @@ struct BaselineRun {
 // Builds the map from the training images and localises every image of the split.
 BaselineRun run_baseline(const datasets::Dataset& dataset, const std::string& split,
                          const BaselineOptions& options, const BaselineHooks& hooks = {});
-evaluation::EvalInfo baseline_info(const std::string& scene, const std::string& split,
-                                   const nlohmann::json& settings);
+evaluation::EvalInfo baseline_info(const datasets::Dataset& dataset, const std::string& scene,
+                                   const std::string& split, const nlohmann::json& settings);
 
 }  // namespace geomloss::experiments

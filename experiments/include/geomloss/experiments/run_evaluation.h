@@ -28,6 +28,8 @@ struct RunEvaluationOptions {
   std::string split = "test";
   int batch = 1;            // 1: per-image latency
   std::string device = "cpu";
+  // Evaluate a network trained on a dataset with another fingerprint (refused otherwise).
+  bool allow_other_dataset = false;
   std::function<void(std::size_t done, std::size_t total)> progress;
 };
 
@@ -41,6 +43,8 @@ struct RunEvaluation {
 
 // Loads RUN (its final checkpoint; run_or_checkpoint as trainers::load_run) and predicts the
 // split. The info's converged is false for a run recorded as not converged or diverged.
+// std::runtime_error naming both when the run was trained on a dataset with another
+// fingerprint, unless options.allow_other_dataset.
 RunEvaluation evaluate_run(const std::filesystem::path& run_or_checkpoint, const datasets::Dataset& dataset,
                            const std::string& scene, const RunEvaluationOptions& options = {});
 

@@ -1,7 +1,9 @@
 // Runs `geomloss` subcommands as child processes for the orchestrating commands (demo,
 // sweep-beta): each step is printed as the command a user would type, and a step whose
 // command line is unchanged since its last successful run (a stamp file in its output
-// folder) and whose output exists is reused instead of rerun.
+// folder) and whose output exists is reused instead of rerun. The stamp is written before a
+// step runs, so a step killed half-way is recognised on the next run: a training step then
+// continues with --resume from its last checkpoint, any other step starts over.
 #pragma once
 
 #include <filesystem>
@@ -15,7 +17,14 @@ struct StepRecord {
   std::string command;
   double seconds = 0;
   bool cached = false;
+  bool resumed = false;  // a killed training step continued with --resume
   int exit_code = 0;
+};
+
+// How a step is rerun after it was killed half-way.
+enum class StepKind {
+  kRestart,  // remove its output and run it again
+  kTraining  // `geomloss train`: continue with --resume when a checkpoint exists
 };
 
 class StepRunner {
@@ -29,13 +38,18 @@ class StepRunner {
   // leaves done_file (a diverged training run writes its summary) is recorded and the caller
   // goes on; without done_file it throws naming the step and the command.
   const StepRecord& run(const std::string& name, const std::vector<std::string>& args,
-                        const std::filesystem::path& out, const std::filesystem::path& done_file);
+                        const std::filesystem::path& out, const std::filesystem::path& done_file,
+                        StepKind kind = StepKind::kRestart);
+
+  // The number of steps the caller will run, for the "[i/n]" of each printed step (0: none).
+  void expect_steps(std::size_t total) { total_ = total; }
 
   const std::vector<StepRecord>& records() const { return records_; }
 
  private:
   std::string exe_;
   bool force_;
+  std::size_t total_ = 0;
   std::vector<StepRecord> records_;
 };
 

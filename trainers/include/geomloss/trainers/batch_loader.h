@@ -40,9 +40,11 @@ struct Batch {
   torch::Tensor q;                   // [B, 4] float32
   // Reprojection inputs in the layout of geomloss::torch_ops::reprojection_loss (defined only
   // when the samples carry points): points [P, 3], offsets [B + 1] int64, intrinsics [B, 4]
-  // (fx, fy, cx, cy of the crop, or 1, 1, 0, 0 with identity_intrinsics), image_sizes [B, 2]
-  // (crop size, or 0 0 with identity_intrinsics: no bounds test in normalised coordinates).
-  torch::Tensor points, offsets, intrinsics, image_sizes;
+  // (fx, fy, cx, cy of the crop, or 1, 1, 0, 0 with identity_intrinsics), image_bounds [B, 4]
+  // (the crop, 0 w 0 h in pixels; with identity_intrinsics the same crop in normalised
+  // coordinates of its real camera, -cx/fx (w - cx)/fx -cy/fy (h - cy)/fy, so K = I clips at
+  // the image border as the paper does).
+  torch::Tensor points, offsets, intrinsics, image_bounds;
 };
 
 // Builds batches on worker threads. Training: batch i holds positions

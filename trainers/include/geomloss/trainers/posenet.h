@@ -44,6 +44,10 @@ class PoseNetImpl : public torch::nn::Module {
 
   // images on the model's device; converted to the layout place() chose.
   PoseOutput forward(const torch::Tensor& images);
+  // The backbone's feature vectors [B, feature_size()] (what forward() hands to `pose`).
+  torch::Tensor features(const torch::Tensor& images);
+  // The pose a 7-output layer regresses from features: x, and q normalised to unit length.
+  static PoseOutput pose_from(const torch::Tensor& out7);
 
   // Moves the model to `device` and picks the memory layout its convolutions run fastest in:
   // channels-last (NHWC) on the CPU, where LibTorch's oneDNN convolutions take about half the
@@ -73,5 +77,9 @@ TORCH_MODULE(PoseNet);
 // entry. Returns the number of tensors loaded.
 std::size_t load_pretrained_backbone(PoseNetImpl& model, const std::filesystem::path& file,
                                      std::size_t* ignored_entries = nullptr);
+
+// Writes the backbone's parameters and buffers in the format load_pretrained_backbone reads
+// (`geomloss pretrain` uses it). Returns the number of tensors written.
+std::size_t save_backbone_weights(PoseNetImpl& model, const std::filesystem::path& file);
 
 }  // namespace geomloss::trainers

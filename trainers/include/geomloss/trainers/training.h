@@ -31,13 +31,22 @@ struct TrainSettings {
   double beta = 500;
   std::string norm = "l1";
   std::string init;                // run dir or checkpoint file to start from ("" : none)
-  bool two_step = false;           // sigma for `iterations`, then reprojection for `iterations`
+  bool two_step = false;           // sigma for `iterations`, then reprojection for
+                                   // `finetune_iterations` (0: as many again)
+  std::int64_t finetune_iterations = 0;
   std::string backbone = "compact";
   std::string pretrained;          // backbone weights file ("" : random init)
   int batch = 64;
   double lr = 1e-4;
-  std::int64_t iterations = 0;     // per stage; 0: from epochs
+  double s_lr = 0;                 // Adam rate of s_x, s_q (0: lr, the paper's shared rate)
+  std::int64_t iterations = 0;     // per stage (the first, with two_step); 0: from epochs
   double epochs = 0;               // used when iterations == 0
+  // Stop a stage once its smoothed training loss has not improved by min_improvement
+  // (relative) for `patience` iterations; iterations / epochs are then the cap. The
+  // smoothing is an exponential mean over the log lines (weight 0.2 for the newest).
+  bool until_converged = false;
+  std::int64_t patience = 2000;
+  double min_improvement = 0.01;
   int resize = 256;
   int crop = 224;
   int threads = 0;                 // intra-op threads (0: all cores)
@@ -51,6 +60,11 @@ struct TrainSettings {
   std::int64_t log_every = 10;
   std::int64_t checkpoint_every = 500;
   std::size_t cache_mib = 2048;
+  // The dataset_fingerprint (datasets/dataset.h) of `data`, recorded when the run starts.
+  std::string dataset_fingerprint;
+  // Fine-tune (--init) or resume on a dataset whose fingerprint differs from the one the
+  // network was trained on; refused otherwise. Not stored.
+  bool allow_other_dataset = false;
 
   nlohmann::json to_json() const;
   static TrainSettings from_json(const nlohmann::json& j);

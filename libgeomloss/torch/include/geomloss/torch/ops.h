@@ -57,18 +57,22 @@ at::Tensor quaternion_angle_error(const at::Tensor& q1, const at::Tensor& q2);
 //   x_pred, x_label [B, 3]; q_pred, q_label [B, 4];
 //   points [P, 3] world points, image b's are points[offsets[b] .. offsets[b+1]);
 //   offsets [B + 1] int64, offsets[0] = 0, non-decreasing, offsets[B] = P;
-//   intrinsics [B, 4] (fx, fy, cx, cy) in pixels, fx, fy > 0;
-//   image_sizes [B, 2] (width, height) in pixels, any real or integer dtype (a value <= 0
-//   disables that axis' bounds test).
+//   intrinsics [B, 4] (fx, fy, cx, cy), fx, fy > 0: the image's pixel intrinsics, or
+//   (1, 1, 0, 0) for the paper's K = I;
+//   image_bounds [B, 4] (u_min, u_max, v_min, v_max) in the coordinates of those intrinsics,
+//   any real or integer dtype: (0, w, 0, h) for a w x h image in pixels; with K = I the same
+//   image in normalised coordinates, (-cx/fx, (w - cx)/fx, -cy/fy, (h - cy)/fy)
+//   (geomloss::ImageBounds::normalised); +-inf leaves a side untested; no NaN.
 // Returns (loss [B], count [B] int64): loss[b] is the mean over image b's used points of the
 // norm of pi(x_pred, q_pred, g) - pi(x_label, q_label, g) (L1: |du| + |dv|); count[b] the
-// number used. A point is used when it lies in front of both cameras and its predicted pixel
-// is within [-margin, width + margin] x [-margin, height + margin]. An image with no used
-// point gives loss 0 and count 0 (and a zero gradient). q and -q give the same loss.
+// number used. A point is used when it lies in front of both cameras and its predicted
+// projection is within [u_min - margin, u_max + margin] x [v_min - margin, v_max + margin]
+// (margin in the same units). An image with no used point gives loss 0 and count 0 (and a
+// zero gradient). q and -q give the same loss.
 std::tuple<at::Tensor, at::Tensor> reprojection_loss(
     const at::Tensor& x_pred, const at::Tensor& q_pred, const at::Tensor& x_label,
     const at::Tensor& q_label, const at::Tensor& points, const at::Tensor& offsets,
-    const at::Tensor& intrinsics, const at::Tensor& image_sizes,
+    const at::Tensor& intrinsics, const at::Tensor& image_bounds,
     const std::string& norm = "l1", double margin = 0.0);
 
 }  // namespace geomloss::torch_ops

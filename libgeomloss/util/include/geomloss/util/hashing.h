@@ -4,7 +4,9 @@
 // algorithms are implementation-defined, these give the same numbers on every platform.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <string_view>
 
 namespace geomloss::util {
 
@@ -33,5 +35,20 @@ class SplitMix64 {
  private:
   std::uint64_t state_;
 };
+
+// A 64-bit hash of a byte string (SplitMix64 over its 8-byte words, then its length): stable
+// across platforms and runs, for fingerprints of data; not for security.
+inline std::uint64_t hash_bytes(std::string_view bytes) {
+  std::uint64_t h = splitmix64(0x6765'6f6d'6c6f'7373ULL);  // "geomloss"
+  std::size_t i = 0;
+  for (; i + 8 <= bytes.size(); i += 8) {
+    std::uint64_t word = 0;
+    for (int k = 0; k < 8; ++k) word |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i + k])) << (8 * k);
+    h = splitmix64(h ^ word);
+  }
+  std::uint64_t tail = 0;
+  for (int k = 0; i < bytes.size(); ++i, ++k) tail |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes[i])) << (8 * k);
+  return splitmix64(splitmix64(h ^ tail) ^ bytes.size());
+}
 
 }  // namespace geomloss::util

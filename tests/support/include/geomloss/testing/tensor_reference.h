@@ -38,7 +38,7 @@ at::Tensor quaternion_angle_error(const at::Tensor& q1, const at::Tensor& q2);
 std::tuple<at::Tensor, at::Tensor> reprojection_loss(
     const at::Tensor& x_pred, const at::Tensor& q_pred, const at::Tensor& x_label,
     const at::Tensor& q_label, const at::Tensor& points, const at::Tensor& offsets,
-    const at::Tensor& intrinsics, const at::Tensor& image_sizes,
+    const at::Tensor& intrinsics, const at::Tensor& image_bounds,
     const std::string& norm = "l1", double margin = 0.0, double min_depth = 1e-6);
 
 }  // namespace geomloss::torch_reference

@@ -1,4 +1,4 @@
-// Fixtures for the evaluation tests: a small hand-made dataset written with
+// Fixtures for the tests of evaluation/ and experiments/: a small hand-made dataset written with
 // datasets::write_dataset, predictions with known errors, and the info summary.json needs.
 #pragma once
 

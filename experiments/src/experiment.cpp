@@ -1,0 +1,378 @@
+#include "geomloss/experiments/experiment.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "geomloss/datasets/dataset.h"
+#include "geomloss/evaluation/plots.h"
+#include "geomloss/evaluation/results.h"
+#include "geomloss/evaluation/tables_report.h"
+#include "geomloss/experiments/aggregate.h"
+#include "geomloss/experiments/scene_difficulty.h"
+#include "geomloss/experiments/step_runner.h"
+#include "geomloss/experiments/weighting_check.h"
+
+namespace geomloss::experiments {
+
+namespace fs = std::filesystem;
+namespace ev = geomloss::evaluation;
+
+namespace {
+
+std::string seed_folder(std::uint64_t seed) { return "seed-" + std::to_string(seed); }
+
+std::vector<std::string> train_args(const TrainOptions& options) {
+  std::vector<std::string> args;
+  for (const auto& [name, value] : options) {
+    args.push_back("--" + name);
+    if (!value.empty()) args.push_back(value);
+  }
+  return args;
+}
+
+std::string option_or(const TrainOptions& options, const std::string& name, const std::string& fallback) {
+  std::string v = fallback;
+  for (const auto& [k, value] : options) {
+    if (k == name) v = value;
+  }
+  return v;
+}
+
+// Where every step of the plan writes.
+struct Layout {
+  fs::path root;
+  fs::path data(const std::string& dataset) const { return root / "data" / dataset; }
+  fs::path pretraining(const std::string& name) const { return root / "pretraining" / name; }
+  fs::path run(const std::string& dataset, std::uint64_t seed, const std::string& method) const {
+    return root / "runs" / dataset / seed_folder(seed) / method;
+  }
+  fs::path eval(const std::string& dataset, const PlanMethod& m, std::uint64_t seed) const {
+    return m.uses_seed() ? root / "evals" / dataset / seed_folder(seed) / m.name : root / "evals" / dataset / m.name;
+  }
+};
+
+// The evaluations of one method on one dataset: one per seed, or one.
+using MethodEvals = std::vector<SeedEvaluation>;
+
+std::string cell(const MethodAggregate& a) {
+  if (a.seeds == 1) return fmt::format("{:.3g} m, {:.3g} deg", a.position_m.median, a.rotation_deg.median);
+  return fmt::format("{:.3g} m, {:.3g} deg ({:.3g}-{:.3g} m, {:.3g}-{:.3g} deg)", a.position_m.median,
+                     a.rotation_deg.median, a.position_m.min, a.position_m.max, a.rotation_deg.min, a.rotation_deg.max);
+}
+
+std::string percent_cell(const MethodAggregate& a) {
+  if (a.seeds == 1) return fmt::format("{:.1f}", 100 * a.accuracy.median);
+  return fmt::format("{:.1f} ({:.1f}-{:.1f})", 100 * a.accuracy.median, 100 * a.accuracy.min, 100 * a.accuracy.max);
+}
+
+}  // namespace
+
+ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  const Layout at{fs::absolute(o.out).lexically_normal()};
+  fs::create_directories(at.root);
+  StepRunner steps(o.geomloss, o.force);
+  const std::string threads = std::to_string(o.threads);
+
+  // The number of steps, for the progress counters.
+  std::size_t total = 0;
+  for (const PlanDataset& d : plan.datasets) {
+    total += d.synth ? 1 : 0;
+    for (const PlanMethod& m : plan.methods) total += m.uses_seed() ? 2 * plan.seeds.size() : 1;
+  }
+  for (const PlanPretraining& p : plan.pretraining) total += p.datasets.size() + 1;
+  if (plan.figure2) total += 2 * plan.figure2->betas.size();
+  steps.expect_steps(total);
+
+  // 1. Datasets.
+  std::map<std::string, fs::path> data;
+  for (const PlanDataset& d : plan.datasets) {
+    if (d.dir) {
+      data[d.name] = fs::absolute(*d.dir).lexically_normal();
+      continue;
+    }
+    const fs::path dir = at.data(d.name);
+    std::vector<std::string> args = {"synth"};
+    args.insert(args.end(), d.synth->args.begin(), d.synth->args.end());
+    args.insert(args.end(), {"--out", dir.string(), "--preview", "--overwrite", "--threads", threads, "--quiet"});
+    steps.run(d.name + ": synthesise", args, dir, dir / "metadata.json");
+    data[d.name] = dir;
+  }
+
+  // 2. Pretrained backbones.
+  std::map<std::string, fs::path> weights;
+  for (const PlanPretraining& p : plan.pretraining) {
+    std::vector<std::string> args = {"pretrain"};
+    for (std::size_t k = 0; k < p.datasets.size(); ++k) {
+      const fs::path dir = at.pretraining(p.name) / ("data-" + std::to_string(k + 1));
+      std::vector<std::string> synth = {"synth"};
+      synth.insert(synth.end(), p.datasets[k].args.begin(), p.datasets[k].args.end());
+      synth.insert(synth.end(), {"--out", dir.string(), "--overwrite", "--threads", threads, "--quiet"});
+      steps.run("pretraining " + p.name + ": synthesise scene " + std::to_string(k + 1), synth, dir, dir / "metadata.json");
+      args.insert(args.end(), {"--data", dir.string()});
+    }
+    const fs::path file = at.pretraining(p.name) / "weights" / "weights.pt";
+    const std::vector<std::string> options = train_args(p.train);
+    args.insert(args.end(), options.begin(), options.end());
+    args.insert(args.end(), {"--out", file.string(), "--threads", threads, "--quiet"});
+    steps.run("pretraining " + p.name, args, file.parent_path(), file);
+    weights[p.name] = file;
+  }
+
+  // 3. Methods, seed by seed.
+  std::map<std::string, std::map<std::string, MethodEvals>> evals;  // dataset -> method -> per seed
+  for (const PlanDataset& d : plan.datasets) {
+    const std::string data_dir = data.at(d.name).string();
+    for (const PlanMethod& m : plan.methods) {
+      if (!m.uses_seed()) {
+        const fs::path eval = at.eval(d.name, m, 0);
+        std::vector<std::string> args;
+        if (m.kind == MethodKind::kMeanPose) args = {"eval", "--data", data_dir, "--mean-pose"};
+        else if (m.kind == MethodKind::kRetrieval) args = {"localize", "--retrieval", "--data", data_dir};
+        else args = {"localize", "--data", data_dir, "--threads", threads, "--quiet"};
+        args.insert(args.end(), {"--out", eval.string(), "--scene", d.name});
+        steps.run(d.name + ": " + m.name, args, eval, eval / "summary.json");
+        evals[d.name][m.name].push_back(read_seed_evaluation(eval, 0));
+        continue;
+      }
+      for (std::uint64_t seed : plan.seeds) {
+        const fs::path run = at.run(d.name, seed, m.name);
+        std::vector<std::string> args = {"train", "--data", data_dir, "--loss", m.loss, "--seed", std::to_string(seed)};
+        if (!m.init.empty()) args.insert(args.end(), {"--init", at.run(d.name, seed, m.init).string()});
+        if (!m.pretrained.empty()) args.insert(args.end(), {"--pretrained", weights.at(m.pretrained).string()});
+        const std::vector<std::string> options = train_args(plan.train_options(m));
+        args.insert(args.end(), options.begin(), options.end());
+        args.insert(args.end(), {"--threads", threads, "--quiet", "--out", run.string()});
+        const std::string tag = fmt::format("{}: {} (seed {})", d.name, m.name, seed);
+        steps.run(tag + ": train", args, run, run / "summary.json", StepKind::kTraining);
+        const fs::path eval = at.eval(d.name, m, seed);
+        steps.run(tag + ": eval",
+                  {"eval", "--data", data_dir, "--run", run.string(), "--out", eval.string(), "--scene", d.name,
+                   "--label", m.label, "--threads", threads, "--quiet"},
+                  eval, eval / "summary.json");
+        evals[d.name][m.name].push_back(read_seed_evaluation(eval, seed));
+      }
+    }
+  }
+
+  // 4. Figure 2: one beta run per beta on one dataset, the first seed.
+  std::vector<std::pair<double, ev::EvalSummary>> figure2_points;
+  if (plan.figure2) {
+    const PlanFigure2& f = *plan.figure2;
+    const std::string data_dir = data.at(f.dataset).string();
+    TrainOptions options = plan.train;
+    for (const auto& kv : f.train) {
+      const auto it = std::find_if(options.begin(), options.end(), [&](const auto& o2) { return o2.first == kv.first; });
+      if (it != options.end()) it->second = kv.second;
+      else options.push_back(kv);
+    }
+    for (double beta : f.betas) {
+      const std::string tag = fmt::format("beta-{:g}", beta);
+      const fs::path run = at.root / "figure2" / "runs" / tag, eval = at.root / "figure2" / "evals" / tag;
+      TrainOptions with_beta = options;
+      with_beta.erase(std::remove_if(with_beta.begin(), with_beta.end(), [](const auto& kv) { return kv.first == "beta"; }),
+                      with_beta.end());
+      with_beta.emplace_back("beta", fmt::format("{:g}", beta));
+      std::vector<std::string> args = {"train", "--data", data_dir, "--loss", "beta", "--seed",
+                                       std::to_string(plan.seeds.front())};
+      const std::vector<std::string> rest = train_args(with_beta);
+      args.insert(args.end(), rest.begin(), rest.end());
+      args.insert(args.end(), {"--threads", threads, "--quiet", "--out", run.string()});
+      steps.run("figure 2: " + tag + ": train", args, run, run / "summary.json", StepKind::kTraining);
+      steps.run("figure 2: " + tag + ": eval",
+                {"eval", "--data", data_dir, "--run", run.string(), "--out", eval.string(), "--scene", f.dataset,
+                 "--threads", threads, "--quiet"},
+                eval, eval / "summary.json");
+      figure2_points.emplace_back(beta, ev::summarize(ev::read_eval_dir(eval).results));
+    }
+  }
+
+  // 5. What the numbers say.
+  ExperimentResult result;
+  ev::TablesReportOptions report;
+  report.title = plan.title;
+  report.tables.paper_only_scenes = true;
+  nlohmann::json summary = {{"title", plan.title}, {"seeds", plan.seeds}, {"datasets", nlohmann::json::object()}};
+
+  ev::Table headline;
+  headline.title = "Median position and rotation error over the test images: the median over seeds (the range)";
+  headline.header = {ev::plain_cell("method")};
+  ev::Table accuracy;
+  accuracy.title = "Accuracy (% of test images strictly within the scene's threshold): the median over seeds (range)";
+  accuracy.header = {ev::plain_cell("method")};
+  std::vector<ev::ReportSection> sections;
+  ev::ReportSection findings{"Findings", {}};
+  ev::ReportSection schedules{"Schedules (images seen = iterations x batch, a fine-tune's init included)", {}};
+  ev::ReportSection scenes{"How far the test images are from the training images", {}};
+  ev::ReportSection weighting{"Did the learned weighting learn? (s settles at log of its loss term)", {}};
+
+  std::map<std::string, ev::Threshold> thresholds;
+  for (const PlanDataset& d : plan.datasets) {
+    const ev::Threshold t = d.threshold ? ev::Threshold{d.threshold->first, d.threshold->second} : ev::Threshold{2, 5};
+    thresholds[d.name] = t;
+    headline.header.push_back(ev::plain_cell(d.name));
+    accuracy.header.push_back(ev::plain_cell(fmt::format("{} (< {:g} m, {:g} deg)", d.name, t.position_m, t.rotation_deg)));
+    report.tables.scene_thresholds[ev::scene_key(d.name)] = t;
+    const SceneDifficulty sd = scene_difficulty(datasets::read_dataset(data.at(d.name)));
+    scenes.paragraphs.push_back(describe(sd, d.name));
+    summary["datasets"][d.name] = {{"fingerprint", sd.fingerprint},
+                                   {"nearest_training_camera_m", sd.median_nearest_centre_m},
+                                   {"nearest_training_camera_fraction_of_extent", sd.nearest_fraction_of_extent},
+                                   {"closest_looking_training_view_deg", sd.median_nearest_angle_deg},
+                                   {"methods", nlohmann::json::object()}};
+  }
+  for (const PlanMethod& m : plan.methods) {
+    std::vector<ev::TableCell> row = {ev::plain_cell(m.label)};
+    std::vector<ev::TableCell> acc_row = {ev::plain_cell(m.label)};
+    for (const PlanDataset& d : plan.datasets) {
+      const MethodEvals& e = evals.at(d.name).at(m.name);
+      const MethodAggregate a = aggregate(e, thresholds.at(d.name));
+      row.push_back(ev::plain_cell(cell(a)));
+      acc_row.push_back(ev::plain_cell(percent_cell(a)));
+      nlohmann::json per_seed = nlohmann::json::array();
+      for (const SeedEvaluation& s : e) {
+        per_seed.push_back({{"seed", s.seed}, {"eval_dir", fs::relative(s.dir, at.root).generic_string()},
+                            {"median_position_m", s.summary.median_position_m},
+                            {"median_rotation_deg", s.summary.median_rotation_deg}});
+      }
+      summary["datasets"][d.name]["methods"][m.name] = {
+          {"label", m.label}, {"seeds", a.seeds},
+          {"median_position_m", a.position_m.median}, {"min_position_m", a.position_m.min},
+          {"max_position_m", a.position_m.max}, {"median_rotation_deg", a.rotation_deg.median},
+          {"min_rotation_deg", a.rotation_deg.min}, {"max_rotation_deg", a.rotation_deg.max},
+          {"accuracy", a.accuracy.median}, {"per_seed", per_seed}};
+    }
+    headline.rows.push_back(row);
+    accuracy.rows.push_back(acc_row);
+    schedules.paragraphs.push_back(m.label + ": " + plan.schedule(m) + ".");
+  }
+
+  // Comparisons, one sentence per error and dataset.
+  nlohmann::json comparisons = nlohmann::json::array();
+  for (const auto& [a, b] : plan.comparisons) {
+    const PlanMethod& ma = plan.method(a);
+    const PlanMethod& mb = plan.method(b);
+    for (const PlanDataset& d : plan.datasets) {
+      for (const auto& [kind, what] : {std::pair{ErrorKind::kPosition, "position"}, std::pair{ErrorKind::kRotation, "rotation"}}) {
+        const SeedComparison c = compare_methods(evals.at(d.name).at(a), evals.at(d.name).at(b), kind);
+        const std::string sentence = d.name + ": " + describe(c, ma.label, mb.label, what) + ".";
+        findings.paragraphs.push_back(sentence);
+        result.findings.push_back(sentence);
+        comparisons.push_back({{"dataset", d.name}, {"a", a}, {"b", b}, {"error", what},
+                               {"verdict", c.verdict == SeedComparison::Verdict::kABetter   ? a
+                                           : c.verdict == SeedComparison::Verdict::kBBetter ? b
+                                                                                            : "no clear difference"},
+                               {"test", c.test}, {"p", c.p}, {"p_reverse", c.p_reverse}});
+      }
+    }
+  }
+  summary["comparisons"] = comparisons;
+
+  // Did PoseNet learn: each sigma run's medians against half the mean pose's.
+  nlohmann::json learned = nlohmann::json::array();
+  for (const PlanDataset& d : plan.datasets) {
+    const auto& by_method = evals.at(d.name);
+    const auto mean = std::find_if(plan.methods.begin(), plan.methods.end(),
+                                   [](const PlanMethod& m) { return m.kind == MethodKind::kMeanPose; });
+    if (mean == plan.methods.end()) break;
+    const SeedEvaluation& floor = by_method.at(mean->name).front();
+    for (const PlanMethod& m : plan.methods) {
+      if (m.kind != MethodKind::kTrain || m.loss != "sigma" || !m.init.empty()) continue;
+      std::size_t halved = 0;
+      std::string per_seed;
+      for (const SeedEvaluation& s : by_method.at(m.name)) {
+        const double px = s.summary.median_position_m / floor.summary.median_position_m;
+        const double pq = s.summary.median_rotation_deg / floor.summary.median_rotation_deg;
+        halved += px <= 0.5 && pq <= 0.5 ? 1 : 0;
+        per_seed += fmt::format("{}seed {}: {:.2f} / {:.2f}", per_seed.empty() ? "" : "; ", s.seed, px, pq);
+      }
+      const std::size_t n = by_method.at(m.name).size();
+      const std::string sentence = fmt::format(
+          "{}: {} has at most half the mean training pose's median errors (position and rotation) on {} of {} seeds "
+          "(ratios position / rotation: {}).",
+          d.name, m.label, halved, n, per_seed);
+      findings.paragraphs.push_back(sentence);
+      result.findings.push_back(sentence);
+      learned.push_back({{"dataset", d.name}, {"method", m.name}, {"seeds_halved", halved}, {"seeds", n}});
+    }
+  }
+  summary["posenet_halves_the_mean_pose"] = learned;
+
+  // The learned weighting's log variances against log of their loss terms.
+  nlohmann::json s_checks = nlohmann::json::array();
+  for (const PlanDataset& d : plan.datasets) {
+    for (const PlanMethod& m : plan.methods) {
+      if (m.kind != MethodKind::kTrain || m.loss != "sigma") continue;
+      for (std::uint64_t seed : plan.seeds) {
+        const WeightingCheck w = check_learned_weighting(at.run(d.name, seed, m.name) / "log.jsonl");
+        weighting.paragraphs.push_back(fmt::format("{}, {}, seed {}: {}", d.name, m.label, seed, describe(w)));
+        s_checks.push_back({{"dataset", d.name}, {"method", m.name}, {"seed", seed}, {"s_x", w.s_x},
+                            {"log_loss_x", w.log_loss_x}, {"s_q", w.s_q}, {"log_loss_q", w.log_loss_q},
+                            {"settled", w.settled()}});
+      }
+    }
+  }
+  summary["learned_weighting"] = s_checks;
+
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ev::ReportSection about{"What this is", {fmt::format(
+      "{} datasets x {} methods, {} seed(s) per trained method ({}). Numbers are from this run ({:.0f} s; {} of {} "
+      "steps reused from an earlier run with the same commands). A sentence 'A beats B' needs, with 6 or more seeds, "
+      "A better on every seed, and with fewer a one-sided Wilcoxon signed-rank test on the per-image errors at "
+      "p < 0.05 within every seed; otherwise the report says there is no clear difference. The detailed tables "
+      "and plots below show seed {}.",
+      plan.datasets.size(), plan.methods.size(), plan.seeds.size(),
+      fmt::join(plan.seeds.begin(), plan.seeds.end(), ", "), seconds,
+      std::count_if(steps.records().begin(), steps.records().end(), [](const StepRecord& r) { return r.cached; }),
+      steps.records().size(), plan.seeds.front())}};
+
+  // Detailed tables and plots: the first seed's runs and every predictor.
+  std::vector<fs::path> detail_dirs;
+  for (const PlanDataset& d : plan.datasets) {
+    for (const PlanMethod& m : plan.methods) detail_dirs.push_back(evals.at(d.name).at(m.name).front().dir);
+  }
+  if (plan.figure2 && !figure2_points.empty()) {
+    const ev::PlotFiles f2 = ev::plot_beta_sweep(
+        figure2_points, fmt::format("{}: median error against beta (paper Figure 2)", plan.figure2->dataset),
+        at.root / "plots" / "figure2_beta_sweep");
+    report.key_figures.push_back({fmt::format("{}: median error against beta (paper Figure 2), seed {}",
+                                              plan.figure2->dataset, plan.seeds.front()),
+                                  f2});
+  }
+  report.headline = {{headline, "headline_errors"}, {accuracy, "headline_accuracy"}};
+  report.preface = {about, findings, scenes, weighting, schedules};
+  ev::ReportSection step_list{"Steps, commands and timings", {}};
+  for (const StepRecord& r : steps.records()) {
+    step_list.paragraphs.push_back(fmt::format("{}: {} `{}`", r.name,
+                                               r.cached ? std::string("cached")
+                                                        : fmt::format("{:.1f} s{}", r.seconds, r.resumed ? ", resumed" : ""),
+                                               r.command));
+  }
+  report.appendix = {step_list};
+  const ev::TablesReportResult written = ev::write_tables_report(detail_dirs, at.root, report);
+
+  summary["seconds"] = seconds;
+  nlohmann::json step_json = nlohmann::json::array();
+  for (const StepRecord& r : steps.records()) {
+    step_json.push_back({{"name", r.name}, {"command", r.command}, {"seconds", r.seconds}, {"cached", r.cached},
+                         {"resumed", r.resumed}, {"exit_code", r.exit_code}});
+  }
+  summary["steps"] = step_json;
+  summary["findings"] = result.findings;
+  std::ofstream(at.root / "experiment.json") << summary.dump(2) << "\n";
+  result.seconds = seconds;
+  result.index_md = at.root / "index.md";
+  result.index_html = at.root / "index.html";
+  for (const std::string& s : written.skipped) result.findings.push_back("note: " + s);
+  return result;
+}
+
+}  // namespace geomloss::experiments

@@ -1,0 +1,118 @@
+// Experiment plans: parsing, the errors that name the field, budgets, schedules, and the
+// shipped plans.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "geomloss/experiments/plan.h"
+#include "geomloss/sfm/errors.h"
+
+namespace geomloss::experiments {
+namespace {
+
+using json = nlohmann::json;
+
+json minimal() {
+  return json::parse(R"({
+    "geomloss_plan": 1, "title": "t", "seeds": [1, 2],
+    "datasets": [{"name": "street", "synth": {"preset": "street", "train": 20, "test": 4}}],
+    "train": {"batch": 8, "iterations": 100},
+    "methods": [
+      {"name": "mean-pose", "kind": "mean-pose"},
+      {"name": "sigma", "kind": "train", "loss": "sigma", "train": {"lr": 0.001, "s_lr": 0.05}},
+      {"name": "control", "kind": "train", "loss": "sigma", "init": "sigma", "train": {"iterations": 40}},
+      {"name": "two-step", "kind": "train", "loss": "reprojection", "init": "sigma", "train": {"iterations": 40}},
+      {"name": "scratch", "kind": "train", "loss": "reprojection", "train": {"iterations": 140}}
+    ],
+    "comparisons": [["two-step", "control"], ["two-step", "scratch"], ["sigma", "mean-pose"]]
+  })");
+}
+
+// The message of the FormatError parse_plan throws for `plan`.
+std::string error_of(const json& plan) {
+  try {
+    parse_plan(plan, "plan.json");
+  } catch (const sfm::FormatError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(experiments_plan, ParsesMethodsOptionsAndSchedules) {
+  const Plan p = parse_plan(minimal(), "plan.json");
+  EXPECT_EQ(p.seeds, (std::vector<std::uint64_t>{1, 2}));
+  ASSERT_EQ(p.datasets.size(), 1u);
+  EXPECT_EQ(p.datasets[0].synth->args,
+            (std::vector<std::string>{"--preset", "street", "--test", "4", "--train", "20"}));
+  const PlanMethod& sigma = p.method("sigma");
+  EXPECT_EQ(p.train_options(sigma),
+            (TrainOptions{{"batch", "8"}, {"iterations", "100"}, {"lr", "0.001"}, {"s-lr", "0.05"}}));
+  // Budgets: sigma 100 x 8; its fine-tunes 40 x 8 more; from scratch 140 x 8.
+  EXPECT_EQ(p.images_seen(sigma), 800);
+  EXPECT_EQ(p.images_seen(p.method("control")), 1120);
+  EXPECT_EQ(p.images_seen(p.method("scratch")), 1120);
+  EXPECT_EQ(p.images_seen(p.method("mean-pose")), 0);
+  EXPECT_EQ(p.method("two-step").label, "learned sigma, then reprojection");
+  EXPECT_EQ(p.method("scratch").label, "reprojection from scratch");
+  EXPECT_EQ(p.schedule(p.method("control")),
+            "sigma 100 iterations x batch 8 at lr 0.001 (s_x, s_q at 0.05), 800 images; then sigma 40 iterations x "
+            "batch 8 at lr 0.0001, 1120 images in all");
+  EXPECT_EQ(p.comparisons.size(), 3u);
+}
+
+TEST(experiments_plan, ErrorsNameTheField) {
+  auto with = [](auto edit) {
+    json j = minimal();
+    edit(j);
+    return error_of(j);
+  };
+  const std::string twice = with([](json& j) { j["seeds"] = json::array({1, 1}); });
+  EXPECT_NE(twice.find("seeds[1]: listed twice"), std::string::npos) << twice;
+  EXPECT_NE(with([](json& j) { j["methods"][1]["loss"] = "huber"; }).find("methods[1].loss: 'huber' is not beta"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][2]["init"] = "scratch"; }).find("methods[2].init: 'scratch' is not a trained method listed before"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["learning_rate"] = 1; })
+                .find("methods[1].train.learning_rate: not a `geomloss train` option"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["seed"] = 3; }).find("set by the experiment"), std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][1]["kind"] = "posenet"; }).find("methods[1].kind: 'posenet'"), std::string::npos);
+  EXPECT_NE(with([](json& j) { j["datasets"][0].erase("synth"); }).find("datasets[0]: give exactly one of 'dir' and 'synth'"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["colour"] = 1; }).find("colour: unknown key"), std::string::npos);
+  EXPECT_NE(with([](json& j) { j["comparisons"][0] = json::array({"two-step", "nope"}); })
+                .find("comparisons[0]: 'nope' is not a method"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][0]["train"] = json::object(); }).find("methods[0]: a mean-pose method takes no"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["train"].erase("iterations"); }).find("methods[1]: a training needs 'iterations'"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["until_converged"] = 1; }).find("a flag: expected true or false"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["geomloss_plan"] = 2; }).find("geomloss_plan: expected 1"), std::string::npos);
+}
+
+// A comparison of trained methods with unequal budgets is refused: the two-step run against
+// plain sigma saw 320 more images.
+TEST(experiments_plan, ComparedTrainingsNeedEqualBudgets) {
+  json j = minimal();
+  j["comparisons"].push_back(json::array({"two-step", "sigma"}));
+  const std::string e = error_of(j);
+  EXPECT_NE(e.find("comparisons[3]: 'two-step' sees 1120 training images but 'sigma' sees 800"), std::string::npos) << e;
+}
+
+TEST(experiments_plan, ShippedPlansParse) {
+  ASSERT_EQ(shipped_plan_names(), (std::vector<std::string>{"demo", "demo-quick", "demo-extended", "paper-table2"}));
+  for (const std::string& name : shipped_plan_names()) {
+    const Plan p = parse_plan(json::parse(*shipped_plan(name)), name);
+    EXPECT_FALSE(p.methods.empty()) << name;
+  }
+  EXPECT_GE(parse_plan(json::parse(*shipped_plan("demo")), "demo").seeds.size(), 3u);
+  EXPECT_GE(parse_plan(json::parse(*shipped_plan("demo-quick")), "demo-quick").seeds.size(), 2u);
+  EXPECT_FALSE(shipped_plan("nope").has_value());
+}
+
+}  // namespace
+}  // namespace geomloss::experiments

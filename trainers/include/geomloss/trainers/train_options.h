@@ -1,0 +1,26 @@
+// The long option names of `geomloss train` (without the leading dashes), in --help order.
+// Header-only and free of LibTorch, so experiment plans (experiments/plan.h) can check their
+// training options without linking the trainers; a test keeps it equal to the command's --help.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace geomloss::trainers {
+
+inline const std::vector<std::string>& train_option_names() {
+  static const std::vector<std::string> names = {
+      "data", "out", "loss", "beta", "norm", "init", "two-step", "finetune-iterations", "backbone", "pretrained",
+      "batch", "lr", "s-lr", "iterations", "epochs", "until-converged", "patience", "min-improvement", "resize", "crop",
+      "threads", "workers", "device", "seed", "points-per-image", "identity-intrinsics", "log-every",
+      "checkpoint-every", "cache-mib", "resume", "allow-other-dataset", "quiet"};
+  return names;
+}
+
+// Options that are flags (no value).
+inline bool is_train_flag(const std::string& name) {
+  return name == "two-step" || name == "until-converged" || name == "identity-intrinsics" || name == "resume" ||
+         name == "allow-other-dataset" || name == "quiet";
+}
+
+}  // namespace geomloss::trainers
