@@ -1,20 +1,36 @@
-# How every geomloss target is declared, so warnings, position-independent code and the
-# geomloss:: names are set in one place (docs/architecture.md).
+# How every geomloss target is declared, so warnings, position-independent code, the
+# geomloss:: names and the install rules are set in one place (docs/architecture.md).
+
+include(GNUInstallDirs)
 
 set(GEOMLOSS_WARNING_FLAGS -Wall -Wextra)
+
+# Install layout below the prefix (cmake --install BUILD --prefix P, or the .deb's /usr).
+set(GEOMLOSS_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/geomloss)
+set(GEOMLOSS_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/geomloss)
+set(GEOMLOSS_INSTALL_PYTHONDIR lib/python3/dist-packages CACHE STRING
+    "Where the Python package geomloss is installed, relative to the prefix (Debian's layout)")
+# Installed programs and the Python module find libgeomloss_torch.so through a relative RPATH,
+# so the prefix can be anywhere.
+function(geomloss_rpath_to_libdir out_var from_dir)
+  file(RELATIVE_PATH rel "/${from_dir}" "/${CMAKE_INSTALL_LIBDIR}")
+  set(${out_var} "$ORIGIN/${rel}" PARENT_SCOPE)
+endfunction()
 
 # geomloss_add_library(NAME [STATIC|SHARED|INTERFACE] SOURCES src...
 #                      [PUBLIC dep...] [PRIVATE dep...] [PRIVATE_INCLUDES dir...])
 # Declares geomloss_NAME with the alias geomloss::NAME (the name the rest of the tree links and
 # the installed CMake package exports). Its public headers are NAME's include/ folder; its
-# code is position-independent, so a shared library or a Python module can link it.
+# code is position-independent, so a shared library or a Python module can link it. The
+# library and its headers are installed and exported (export set geomlossTargets).
 function(geomloss_add_library name)
   cmake_parse_arguments(ARG "STATIC;SHARED;INTERFACE" "" "SOURCES;PUBLIC;PRIVATE;PRIVATE_INCLUDES" ${ARGN})
   set(target geomloss_${name})
   set(include_dir ${CMAKE_CURRENT_SOURCE_DIR}/include)
   if(ARG_INTERFACE)
     add_library(${target} INTERFACE)
-    target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${include_dir}>)
+    target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${include_dir}>
+                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
     target_link_libraries(${target} INTERFACE ${ARG_PUBLIC})
     target_compile_features(${target} INTERFACE cxx_std_17)
   else()
@@ -24,6 +40,7 @@ function(geomloss_add_library name)
     endif()
     add_library(${target} ${kind} ${ARG_SOURCES})
     target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${include_dir}>
+                                                $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
                                          PRIVATE ${ARG_PRIVATE_INCLUDES})
     target_link_libraries(${target} PUBLIC ${ARG_PUBLIC} PRIVATE ${ARG_PRIVATE})
     target_compile_features(${target} PUBLIC cxx_std_17)
@@ -32,14 +49,39 @@ function(geomloss_add_library name)
   endif()
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
   add_library(geomloss::${name} ALIAS ${target})
+  install(TARGETS ${target} EXPORT geomlossTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  if(EXISTS ${include_dir})
+    install(DIRECTORY ${include_dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  endif()
 endfunction()
 
-# geomloss_add_executable(NAME SOURCES src... [LIBS dep...])
+# geomloss_add_executable(NAME SOURCES src... [LIBS dep...] [INSTALL])
+# INSTALL: a program of the installed toolkit (PREFIX/bin, RPATH to PREFIX/lib).
 function(geomloss_add_executable name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "INSTALL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS})
   target_compile_options(${name} PRIVATE ${GEOMLOSS_WARNING_FLAGS})
+  if(ARG_INSTALL)
+    geomloss_rpath_to_libdir(rpath ${CMAKE_INSTALL_BINDIR})
+    set_target_properties(${name} PROPERTIES INSTALL_RPATH "${rpath}")
+    install(TARGETS ${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+endfunction()
+
+# geomloss_add_data(file...)
+# Data the programs read at run time (libgeomloss/util/include/geomloss/util/data_files.h):
+# copied to BUILD/share/geomloss/ (again whenever the source changes, which re-runs CMake) and
+# installed to PREFIX/share/geomloss/.
+function(geomloss_add_data)
+  foreach(file ${ARGN})
+    get_filename_component(name ${file} NAME)
+    configure_file(${file} ${CMAKE_BINARY_DIR}/${GEOMLOSS_INSTALL_DATADIR}/${name} COPYONLY)
+    install(FILES ${file} DESTINATION ${GEOMLOSS_INSTALL_DATADIR})
+  endforeach()
 endfunction()
 
 # geomloss_add_test(NAME SOURCES src... [LIBS dep...] [LABELS label] [SERIAL])

@@ -6,6 +6,7 @@ geomloss_add_library(evaluation STATIC
     src/metrics.cpp
     src/summary_json.cpp
     src/eval_dir.cpp
+    src/predictions.cpp
     src/table_format.cpp
     src/paper_results.cpp
     src/tables.cpp
@@ -17,6 +18,6 @@ geomloss_add_library(evaluation STATIC
     src/tables_report.cpp
   PUBLIC geomloss::datasets nlohmann_json::nlohmann_json
   PRIVATE geomloss::util fmt::fmt)
-# The paper's published numbers (paper_results.h) are read from the source tree.
-target_compile_definitions(geomloss_evaluation PRIVATE
-  GEOMLOSS_PAPER_RESULTS_JSON="${CMAKE_CURRENT_SOURCE_DIR}/data/paper_results.json")
+# The paper's published numbers (paper_results.h), read at run time from share/geomloss/ of the
+# build or the install (libgeomloss/util/include/geomloss/util/data_files.h).
+geomloss_add_data(data/paper_results.json)

@@ -6,10 +6,7 @@
 #include <sstream>
 
 #include "geomloss/sfm/errors.h"
-
-#ifndef GEOMLOSS_PAPER_RESULTS_JSON
-#error "GEOMLOSS_PAPER_RESULTS_JSON must name evaluation/data/paper_results.json"
-#endif
+#include "geomloss/util/data_files.h"
 
 namespace geomloss::evaluation {
 
@@ -152,6 +149,6 @@ PaperResults read_paper_results(const std::filesystem::path& file) {
   return paper;
 }
 
-std::filesystem::path default_paper_results_path() { return GEOMLOSS_PAPER_RESULTS_JSON; }
+std::filesystem::path default_paper_results_path() { return util::data_file("paper_results.json"); }
 
 }  // namespace geomloss::evaluation

@@ -1,4 +1,5 @@
-# parallel_for.h and hashing.h are header-only; subprocess.cpp is the one compiled file.
+# parallel_for.h and hashing.h are header-only; subprocess.cpp and data_files.cpp are compiled
+# (data_files.cpp finds its own file with dladdr).
 geomloss_add_library(util STATIC
-  SOURCES src/subprocess.cpp
-  PUBLIC Threads::Threads)
+  SOURCES src/subprocess.cpp src/data_files.cpp
+  PUBLIC Threads::Threads ${CMAKE_DL_LIBS})

@@ -53,7 +53,9 @@ std::string scene_key(const std::string& scene);
 // Reads the file; sfm::FormatError naming the file and the entry (entries[i]) on bad input.
 PaperResults read_paper_results(const std::filesystem::path& path);
 
-// evaluation/data/paper_results.json in the source tree this library was built from.
+// paper_results.json among the data files of the running program (geomloss/util/data_files.h:
+// PREFIX/share/geomloss/ of an install, BUILD/share/geomloss/ of a build, or
+// $GEOMLOSS_DATA_DIR); its source is evaluation/data/paper_results.json.
 std::filesystem::path default_paper_results_path();
 
 }  // namespace geomloss::evaluation
