@@ -13,6 +13,11 @@ option(GEOMLOSS_BUILD_TESTS "Build the gtest suite" ON)
 option(GEOMLOSS_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(GEOMLOSS_WITH_TORCH "Build the LibTorch ops (libgeomloss/torch) and the trainers" ON)
 option(GEOMLOSS_BUILD_FUZZERS "Build libFuzzer targets (clang, ASan+UBSan)" OFF)
+option(GEOMLOSS_BUILD_PYTHON "Build the Python package geomloss (python/; needs LibTorch and pybind11)" ON)
+# Debian's interpreter: its python3-torch is the same 1.13 build as libtorch-dev (a pyenv python3
+# on PATH has no torch). The Python module is built for it and the Python tests run with it.
+set(GEOMLOSS_TORCH_PYTHON /usr/bin/python3 CACHE FILEPATH
+    "Python interpreter with torch: the Python package is built for it and tested with it")
 
 # Every dependency, found once (Debian 12's packages; scripts/install-deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -29,6 +34,11 @@ if(GEOMLOSS_WITH_TORCH)
   # LibTorch's at::parallel_for templates compile into our own files and need -fopenmp to run
   # on more than one thread; Debian's LibTorch uses GCC's libgomp, which -fopenmp links.
   find_package(OpenMP REQUIRED COMPONENTS CXX)
+  if(GEOMLOSS_BUILD_PYTHON)
+    set(Python3_EXECUTABLE ${GEOMLOSS_TORCH_PYTHON})
+    find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+    find_package(pybind11 2.10 CONFIG REQUIRED)  # Debian's pybind11-dev
+  endif()
 endif()
 if(GEOMLOSS_BUILD_TESTS)
   find_package(GTest REQUIRED)
@@ -52,6 +62,9 @@ add_subdirectory(localizer)
 add_subdirectory(evaluation)
 add_subdirectory(experiments)
 add_subdirectory(apps)
+if(GEOMLOSS_WITH_TORCH AND GEOMLOSS_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(GEOMLOSS_BUILD_TESTS)
   enable_testing()
@@ -63,3 +76,6 @@ endif()
 if(GEOMLOSS_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+
+# The CMake package, the documentation and the .deb (cmake --install, make package).
+include(cmake/GeomlossPackage.cmake)

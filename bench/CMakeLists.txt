@@ -29,7 +29,7 @@ if(TARGET geomloss::trainers)  # the PoseNet side of the comparison
 endif()
 
 # --- trainers: PoseNet training images/s, C++ step vs the same step in Python PyTorch -------
-# compact (batch 64) and GoogLeNet (batch 16) at 224 on 2 threads; python/train_step.py is the
+# compact (batch 64) and GoogLeNet (batch 16) at 224 on 2 threads; bench/python/train_step.py is the
 # Python side (/usr/bin/python3, DataLoader); also the loss ops' share of the step.
 if(TARGET geomloss::trainers AND TARGET geomloss::synthetic)
   geomloss_add_executable(train_step_bench SOURCES train_step_bench.cpp LIBS geomloss::trainers geomloss::synthetic benchmark::benchmark)

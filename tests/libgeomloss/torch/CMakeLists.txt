@@ -11,8 +11,6 @@ endforeach()
 # Python: the same .so through torch.ops.load_library, torch.autograd.gradcheck of every op,
 # and the reprojection op against a small pure-PyTorch version. Debian's python3-torch is the
 # same 1.13 build as libtorch-dev; the script exits 77 (skipped) when it cannot import torch.
-set(GEOMLOSS_TORCH_PYTHON /usr/bin/python3 CACHE FILEPATH
-    "Python interpreter with torch for tests/libgeomloss/torch/test_ops_gradcheck.py")
 add_test(NAME torch_ops_python_gradcheck
          COMMAND ${GEOMLOSS_TORCH_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_ops_gradcheck.py
                  $<TARGET_FILE:geomloss::torch>)
