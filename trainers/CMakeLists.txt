@@ -12,6 +12,7 @@ geomloss_add_library(trainers STATIC
     src/run_files.cpp
     src/training.cpp
     src/prediction.cpp
+    src/export.cpp
     src/memory.cpp
   PUBLIC geomloss::torch geomloss::datasets nlohmann_json::nlohmann_json ${TORCH_LIBRARIES}
   PRIVATE geomloss::util opencv_core opencv_imgproc opencv_imgcodecs OpenMP::OpenMP_CXX

@@ -6,12 +6,15 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <tuple>
 
+#include "geomloss/datasets/dataset.h"
 #include "geomloss/datasets/image_files.h"
 #include "geomloss/trainers/image_preparation.h"
 #include "geomloss/util/hashing.h"
@@ -43,6 +46,75 @@ std::uint64_t key(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0) {
 
 constexpr std::uint64_t kPermutationTag = 0x7065726d;  // "perm"
 constexpr std::uint64_t kCropTag = 0x63726f70;         // "crop"
+
+// A sample's image decoded as stored (at its camera's size when known) and resized.
+std::shared_ptr<const RgbImage> decode_resized(const PoseSample& sample, int resize) {
+  return std::make_shared<const RgbImage>(resize_shortest_side(
+      read_rgb(sample.path, datasets::known_size(sample.intrinsics.width, sample.intrinsics.height)), resize));
+}
+
+// The batch of samples[indices[k]]: `image(i)` gives sample i's resized image and
+// `corner(k, image)` the top-left corner of slot k's crop in it. Both BatchLoader's workers and
+// make_batch build batches here, so the two agree bit for bit.
+Batch assemble(const std::vector<PoseSample>& samples, std::vector<std::size_t> indices, const LoaderOptions& options,
+               const std::function<std::shared_ptr<const RgbImage>(std::size_t)>& image_of,
+               const std::function<std::pair<int, int>(std::int64_t, const RgbImage&)>& corner) {
+  Batch b;
+  b.indices = std::move(indices);
+  const auto n = static_cast<std::int64_t>(b.indices.size());
+  const int crop = options.crop;
+  b.images = torch::empty({n, 3, crop, crop}, torch::kFloat32);
+  b.x = torch::empty({n, 3}, torch::kFloat32);
+  b.q = torch::empty({n, 4}, torch::kFloat32);
+  const bool with_points = std::any_of(b.indices.begin(), b.indices.end(),
+                                       [&](std::size_t i) { return samples[i].with_points; });
+  std::vector<float> points;
+  std::vector<std::int64_t> offsets{0};
+  std::vector<float> intrinsics, sizes;
+  auto x = b.x.accessor<float, 2>();
+  auto q = b.q.accessor<float, 2>();
+  for (std::int64_t k = 0; k < n; ++k) {
+    const PoseSample& s = samples[b.indices[k]];
+    const auto image = image_of(b.indices[k]);
+    if (image->width < crop || image->height < crop) {
+      throw std::runtime_error(s.path.string() + ": resized to " + std::to_string(image->width) + "x" +
+                               std::to_string(image->height) + ", smaller than the " +
+                               std::to_string(crop) + " crop");
+    }
+    const auto [x0, y0] = corner(k, *image);
+    b.crops.emplace_back(x0, y0);
+    b.images[k].copy_(crop_to_tensor(*image, x0, y0, crop, crop));
+    for (int d = 0; d < 3; ++d) x[k][d] = static_cast<float>(s.centre[d]);
+    for (int d = 0; d < 4; ++d) q[k][d] = static_cast<float>(s.q[d]);
+    if (with_points) {
+      for (const auto& p : s.points) points.insert(points.end(), {p.x(), p.y(), p.z()});
+      offsets.push_back(static_cast<std::int64_t>(points.size() / 3));
+      if (options.identity_intrinsics) {
+        intrinsics.insert(intrinsics.end(), {1.f, 1.f, 0.f, 0.f});
+        sizes.insert(sizes.end(), {0.f, 0.f});
+      } else {
+        // The model's image size may differ from the file's (a user's --images folder of
+        // downscaled copies): scale the intrinsics by the file's size.
+        sfm::PinholeIntrinsics k_full = s.intrinsics;
+        int full_w = static_cast<int>(k_full.width), full_h = static_cast<int>(k_full.height);
+        if (full_w <= 0 || full_h <= 0) throw std::runtime_error(s.name + ": camera has no image size");
+        const CropGeometry g = crop_geometry(full_w, full_h, options.resize, crop, x0, y0);
+        const auto kc = crop_intrinsics(k_full, g);
+        intrinsics.insert(intrinsics.end(), {static_cast<float>(kc.fx), static_cast<float>(kc.fy),
+                                             static_cast<float>(kc.cx), static_cast<float>(kc.cy)});
+        sizes.insert(sizes.end(), {static_cast<float>(crop), static_cast<float>(crop)});
+      }
+    }
+  }
+  if (with_points) {
+    const auto p = static_cast<std::int64_t>(points.size() / 3);
+    b.points = torch::from_blob(points.data(), {p, 3}, torch::kFloat32).clone();
+    b.offsets = torch::from_blob(offsets.data(), {n + 1}, torch::kInt64).clone();
+    b.intrinsics = torch::from_blob(intrinsics.data(), {n, 4}, torch::kFloat32).clone();
+    b.image_sizes = torch::from_blob(sizes.data(), {n, 2}, torch::kFloat32).clone();
+  }
+  return b;
+}
 
 }  // namespace
 
@@ -79,10 +151,7 @@ struct BatchLoader::State {
       std::lock_guard<std::mutex> lock(cache_mutex);
       if (cache[index]) return cache[index];
     }
-    auto image = std::make_shared<const RgbImage>(
-        resize_shortest_side(read_rgb(samples[index].path, datasets::known_size(samples[index].intrinsics.width,
-                                                                                 samples[index].intrinsics.height)),
-                             options.resize));
+    auto image = decode_resized(samples[index], options.resize);
     const std::size_t bytes = image->rgb.size();
     std::lock_guard<std::mutex> lock(cache_mutex);
     if (!cache[index] && cache_bytes + bytes <= options.cache_mib * (std::size_t{1} << 20)) {
@@ -103,67 +172,19 @@ struct BatchLoader::State {
   }
 
   Batch build(std::int64_t iteration) {
-    Batch b;
+    auto slots = indices(iteration);
+    if (slots.empty()) throw std::out_of_range("BatchLoader: no batch " + std::to_string(iteration));
+    Batch b = assemble(
+        samples, std::move(slots), options, [this](std::size_t i) { return resized(i); },
+        [&](std::int64_t k, const RgbImage& image) -> std::pair<int, int> {
+          const int crop = options.crop;
+          if (!options.random_crop) return {(image.width - crop) / 2, (image.height - crop) / 2};
+          Stream stream(key(options.seed ^ kCropTag, static_cast<std::uint64_t>(iteration), static_cast<std::uint64_t>(k)));
+          const int x0 = static_cast<int>(stream.below(static_cast<std::uint64_t>(image.width - crop) + 1));
+          const int y0 = static_cast<int>(stream.below(static_cast<std::uint64_t>(image.height - crop) + 1));
+          return {x0, y0};
+        });
     b.iteration = iteration;
-    b.indices = indices(iteration);
-    const auto n = static_cast<std::int64_t>(b.indices.size());
-    if (n == 0) throw std::out_of_range("BatchLoader: no batch " + std::to_string(iteration));
-    const int crop = options.crop;
-    b.images = torch::empty({n, 3, crop, crop}, torch::kFloat32);
-    b.x = torch::empty({n, 3}, torch::kFloat32);
-    b.q = torch::empty({n, 4}, torch::kFloat32);
-    const bool with_points = std::any_of(b.indices.begin(), b.indices.end(),
-                                         [&](std::size_t i) { return !samples[i].points.empty(); });
-    std::vector<float> points;
-    std::vector<std::int64_t> offsets{0};
-    std::vector<float> intrinsics, sizes;
-    auto x = b.x.accessor<float, 2>();
-    auto q = b.q.accessor<float, 2>();
-    for (std::int64_t k = 0; k < n; ++k) {
-      const PoseSample& s = samples[b.indices[k]];
-      const auto image = resized(b.indices[k]);
-      if (image->width < crop || image->height < crop) {
-        throw std::runtime_error(s.path.string() + ": resized to " + std::to_string(image->width) + "x" +
-                                 std::to_string(image->height) + ", smaller than the " +
-                                 std::to_string(crop) + " crop");
-      }
-      int x0 = (image->width - crop) / 2, y0 = (image->height - crop) / 2;
-      if (options.random_crop) {
-        Stream stream(key(options.seed ^ kCropTag, static_cast<std::uint64_t>(iteration),
-                          static_cast<std::uint64_t>(k)));
-        x0 = static_cast<int>(stream.below(static_cast<std::uint64_t>(image->width - crop) + 1));
-        y0 = static_cast<int>(stream.below(static_cast<std::uint64_t>(image->height - crop) + 1));
-      }
-      b.images[k].copy_(crop_to_tensor(*image, x0, y0, crop, crop));
-      for (int d = 0; d < 3; ++d) x[k][d] = static_cast<float>(s.centre[d]);
-      for (int d = 0; d < 4; ++d) q[k][d] = static_cast<float>(s.q[d]);
-      if (with_points) {
-        for (const auto& p : s.points) points.insert(points.end(), {p.x(), p.y(), p.z()});
-        offsets.push_back(static_cast<std::int64_t>(points.size() / 3));
-        if (options.identity_intrinsics) {
-          intrinsics.insert(intrinsics.end(), {1.f, 1.f, 0.f, 0.f});
-          sizes.insert(sizes.end(), {0.f, 0.f});
-        } else {
-          // The model's image size may differ from the file's (a user's --images folder of
-          // downscaled copies): scale the intrinsics by the file's size.
-          sfm::PinholeIntrinsics k_full = s.intrinsics;
-          int full_w = static_cast<int>(k_full.width), full_h = static_cast<int>(k_full.height);
-          if (full_w <= 0 || full_h <= 0) throw std::runtime_error(s.name + ": camera has no image size");
-          const CropGeometry g = crop_geometry(full_w, full_h, options.resize, crop, x0, y0);
-          const auto kc = crop_intrinsics(k_full, g);
-          intrinsics.insert(intrinsics.end(), {static_cast<float>(kc.fx), static_cast<float>(kc.fy),
-                                               static_cast<float>(kc.cx), static_cast<float>(kc.cy)});
-          sizes.insert(sizes.end(), {static_cast<float>(crop), static_cast<float>(crop)});
-        }
-      }
-    }
-    if (with_points) {
-      const auto p = static_cast<std::int64_t>(points.size() / 3);
-      b.points = torch::from_blob(points.data(), {p, 3}, torch::kFloat32).clone();
-      b.offsets = torch::from_blob(offsets.data(), {n + 1}, torch::kInt64).clone();
-      b.intrinsics = torch::from_blob(intrinsics.data(), {n, 4}, torch::kFloat32).clone();
-      b.image_sizes = torch::from_blob(sizes.data(), {n, 2}, torch::kFloat32).clone();
-    }
     return b;
   }
 
@@ -268,6 +289,43 @@ std::vector<std::size_t> BatchLoader::training_indices(std::size_t num_samples, 
   Stream stream(key(seed ^ kPermutationTag, static_cast<std::uint64_t>(epoch)));
   for (std::size_t i = num_samples - 1; i > 0; --i) std::swap(perm[i], perm[stream.below(i + 1)]);
   return {perm.begin() + within * batch, perm.begin() + (within + 1) * batch};
+}
+
+Batch make_batch(const std::vector<PoseSample>& samples, const std::vector<std::size_t>& indices,
+                 const std::vector<std::pair<int, int>>& corners, const LoaderOptions& options) {
+  if (indices.size() != corners.size()) {
+    throw std::invalid_argument("make_batch: " + std::to_string(indices.size()) + " indices but " +
+                                std::to_string(corners.size()) + " crop corners");
+  }
+  if (indices.empty()) throw std::invalid_argument("make_batch: no samples");
+  for (std::size_t i : indices) {
+    if (i >= samples.size()) {
+      throw std::invalid_argument("make_batch: sample " + std::to_string(i) + " of " + std::to_string(samples.size()));
+    }
+  }
+  return assemble(
+      samples, indices, options, [&](std::size_t i) { return decode_resized(samples[i], options.resize); },
+      [&](std::int64_t k, const RgbImage& image) {
+        const auto [x0, y0] = corners[static_cast<std::size_t>(k)];
+        if (x0 < 0 || y0 < 0 || x0 + options.crop > image.width || y0 + options.crop > image.height) {
+          throw std::invalid_argument(samples[indices[k]].path.string() + ": the " + std::to_string(options.crop) +
+                                      " crop at (" + std::to_string(x0) + ", " + std::to_string(y0) +
+                                      ") leaves the image resized to " + std::to_string(image.width) + "x" +
+                                      std::to_string(image.height));
+        }
+        return corners[static_cast<std::size_t>(k)];
+      });
+}
+
+std::pair<int, int> resized_size(const PoseSample& sample, int resize) {
+  std::uint64_t w = sample.intrinsics.width, h = sample.intrinsics.height;
+  if (w == 0 || h == 0) {
+    const auto size = datasets::read_image_size(sample.path);
+    if (!size) throw sfm::FormatError(sample.path.string(), "not a readable PNG or JPEG file");
+    std::tie(w, h) = *size;
+  }
+  const CropGeometry g = resize_geometry(static_cast<int>(w), static_cast<int>(h), resize);
+  return {g.resized_width, g.resized_height};
 }
 
 }  // namespace geomloss::trainers

@@ -30,8 +30,10 @@ LoadedRun load_run(const std::filesystem::path& run_or_checkpoint, const std::st
   return run;
 }
 
-std::vector<Prediction> predict(LoadedRun& run, const datasets::Dataset& dataset, const PredictOptions& options) {
-  auto samples = make_samples(dataset, options.split);
+namespace {
+
+std::vector<Prediction> predict_samples(LoadedRun& run, const std::vector<PoseSample>& samples,
+                                        const PredictOptions& options) {
   LoaderOptions lo;
   lo.batch = std::max(1, options.batch);
   lo.resize = run.settings.resize;
@@ -69,6 +71,29 @@ std::vector<Prediction> predict(LoadedRun& run, const datasets::Dataset& dataset
     if (options.progress) options.progress(out.size(), samples.size());
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<Prediction> predict(LoadedRun& run, const datasets::Dataset& dataset, const PredictOptions& options) {
+  return predict_samples(run, make_samples(dataset, options.split), options);
+}
+
+std::vector<Prediction> predict_photos(LoadedRun& run, const std::vector<PhotoFile>& photos,
+                                       const PredictOptions& options) {
+  if (photos.empty()) throw std::invalid_argument("predict: no photos");
+  std::vector<PoseSample> samples;
+  samples.reserve(photos.size());
+  for (std::size_t i = 0; i < photos.size(); ++i) {
+    PoseSample s;  // no label and no camera: the image is decoded at the size it has
+    s.name = photos[i].name;
+    s.path = photos[i].path;
+    s.image_id = static_cast<sfm::image_t>(i + 1);
+    s.centre.setZero();
+    s.q = Eigen::Vector4d(1, 0, 0, 0);
+    samples.push_back(std::move(s));
+  }
+  return predict_samples(run, samples, options);
 }
 
 }  // namespace geomloss::trainers

@@ -40,6 +40,7 @@ std::vector<PoseSample> make_samples(const datasets::Dataset& dataset, const std
     q.normalize();
     if (q[0] < 0) q = -q;  // the w >= 0 hemisphere (paper 3.3.1)
     s.q = q;
+    s.with_points = options.with_points;
     if (options.with_points) {
       s.intrinsics = visibility[i].intrinsics;
       s.points.reserve(visibility[i].xyz.size());

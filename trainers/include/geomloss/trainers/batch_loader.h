@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include <torch/types.h>
@@ -39,11 +40,26 @@ struct Batch {
   torch::Tensor x;                   // [B, 3] float32, label frame
   torch::Tensor q;                   // [B, 4] float32
   // Reprojection inputs in the layout of geomloss::torch_ops::reprojection_loss (defined only
-  // when the samples carry points): points [P, 3], offsets [B + 1] int64, intrinsics [B, 4]
+  // when the samples were made with points, PoseSample::with_points; P may be 0): points
+  // [P, 3], offsets [B + 1] int64, intrinsics [B, 4]
   // (fx, fy, cx, cy of the crop, or 1, 1, 0, 0 with identity_intrinsics), image_sizes [B, 2]
   // (crop size, or 0 0 with identity_intrinsics: no bounds test in normalised coordinates).
   torch::Tensor points, offsets, intrinsics, image_sizes;
+  // Where each image's crop lies: its top-left corner (x0, y0) in the resized image.
+  std::vector<std::pair<int, int>> crops;
 };
+
+// The batch of samples[indices[k]] cropped at corners[k] (top-left, in the image resized by
+// options.resize), built on the calling thread with the very code BatchLoader's workers run, so
+// it equals the loader's batch of the same images and crops bit for bit. Images are decoded
+// each time (no cache). std::invalid_argument when the sizes differ, an index is out of range or
+// a crop leaves its resized image; the errors of read_rgb for an unreadable image.
+Batch make_batch(const std::vector<PoseSample>& samples, const std::vector<std::size_t>& indices,
+                 const std::vector<std::pair<int, int>>& corners, const LoaderOptions& options);
+
+// The size (width, height) a sample's image has after the shortest-side resize, from its
+// camera's size or, when the model does not know it, the file's header (no decoding).
+std::pair<int, int> resized_size(const PoseSample& sample, int resize);
 
 // Builds batches on worker threads. Training: batch i holds positions
 // [(i mod n) * B, (i mod n) * B + B) of epoch (i div n)'s permutation, n = floor(N / B)

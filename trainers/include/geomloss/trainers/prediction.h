@@ -46,4 +46,16 @@ struct PredictOptions {
 
 std::vector<Prediction> predict(LoadedRun& run, const datasets::Dataset& dataset, const PredictOptions& options = {});
 
+// A photo without a label (`geomloss predict`): its file and the name it is reported under.
+struct PhotoFile {
+  std::string name;
+  std::filesystem::path path;
+};
+
+// The same forward passes on photos that belong to no dataset, each decoded as stored at
+// whatever size it has (options.split is not used). Prediction::image_id is the photo's 1-based
+// position in `photos`.
+std::vector<Prediction> predict_photos(LoadedRun& run, const std::vector<PhotoFile>& photos,
+                                       const PredictOptions& options = {});
+
 }  // namespace geomloss::trainers

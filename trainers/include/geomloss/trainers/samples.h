@@ -25,6 +25,9 @@ struct PoseSample {
   Eigen::Vector4d q;                 // unit, w >= 0
   sfm::PinholeIntrinsics intrinsics; // of the full image, from the model's camera
   std::vector<Eigen::Vector3f> points;  // visible points in the label frame (reprojection only)
+  // Made with SampleOptions::with_points: the intrinsics are the camera's and `points` are all
+  // it sees (possibly none), so its batches carry the reprojection inputs.
+  bool with_points = false;
 };
 
 struct SampleOptions {
