@@ -18,13 +18,14 @@ target_link_libraries(geomloss_commands PUBLIC geomloss::sfm geomloss::datasets 
                       geomloss::evaluation geomloss::localizer CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(geomloss_commands PRIVATE ${GEOMLOSS_WARNING_FLAGS})
 
-geomloss_add_executable(geomloss SOURCES main.cpp LIBS geomloss_commands)
+geomloss_add_executable(geomloss SOURCES main.cpp LIBS geomloss_commands INSTALL)
 
 # The training commands need LibTorch (GEOMLOSS_WITH_TORCH).
 if(TARGET geomloss_trainers)
   geomloss_add_executable(geomloss-torch
-    SOURCES main.cpp train_command.cpp eval_command.cpp demo_command.cpp sweep_beta_command.cpp
-    LIBS geomloss_commands geomloss::experiments_runs geomloss::util)
+    SOURCES main.cpp train_command.cpp eval_command.cpp predict_command.cpp export_command.cpp demo_command.cpp
+            sweep_beta_command.cpp
+    LIBS geomloss_commands geomloss::experiments_runs geomloss::util INSTALL)
   target_compile_definitions(geomloss-torch PRIVATE GEOMLOSS_TORCH_BINARY GEOMLOSS_HAVE_TRAINERS)
   target_compile_definitions(geomloss PRIVATE GEOMLOSS_HAVE_TRAINERS)
   add_dependencies(geomloss geomloss-torch)  # `geomloss train` needs it beside geomloss

@@ -14,6 +14,8 @@ void add_tables_command(CLI::App& app);
 void add_localize_command(CLI::App& app);
 void add_train_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
+void add_predict_command(CLI::App& app);
+void add_export_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_sweep_beta_command(CLI::App& app);
 

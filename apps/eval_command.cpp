@@ -1,5 +1,6 @@
-// `geomloss eval`: runs a trained PoseNet on a split and writes the evaluation directory
-// (evaluation/results.h) that `geomloss tables` reads.
+// `geomloss eval`: runs a trained PoseNet on a split (or takes the mean training pose, or reads
+// poses another program made) and writes the evaluation directory (evaluation/results.h) that
+// `geomloss tables` reads.
 #include <iostream>
 #include <memory>
 
@@ -8,6 +9,7 @@
 
 #include "commands.h"
 #include "torch_commands.h"
+#include "geomloss/evaluation/predictions.h"
 #include "geomloss/evaluation/results.h"
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/experiments/reference_predictors.h"
@@ -22,11 +24,20 @@ namespace ex = geomloss::experiments;
 
 struct EvalOptions {
   std::string data, run, out, split = "test", device = "cpu", scene;
+  std::string predictions, method, label;
   int batch = 1;
   int threads = 0;
   bool quiet = false;
   bool mean_pose = false;
 };
+
+void print_errors(const ev::EvalSummary& s) {
+  std::cout << fmt::format("  median error {:.3f} m, {:.2f} deg; mean {:.3f} m, {:.2f} deg\n", s.median_position_m,
+                           s.median_rotation_deg, s.mean_position_m, s.mean_rotation_deg);
+  for (const auto& [t, fraction] : s.accuracy) {
+    std::cout << fmt::format("  within {:g} m and {:g} deg: {:.1f} %\n", t.position_m, t.rotation_deg, 100 * fraction);
+  }
+}
 
 void run_eval(const EvalOptions& o) {
   if (o.threads > 0) torch::set_num_threads(o.threads);
@@ -41,7 +52,28 @@ void run_eval(const EvalOptions& o) {
     std::cout << "  written: " << o.out << "/{per_image.csv,summary.json,predicted_images.txt}\n";
     return;
   }
-  if (o.run.empty()) throw std::invalid_argument("eval: give --run RUN_DIR (or --mean-pose)");
+  if (!o.predictions.empty()) {
+    if (o.method.empty()) throw std::invalid_argument("eval: --predictions needs --method (the table row it belongs to)");
+    const ev::SplitPredictions given = ev::predictions_for_split(dataset, o.split, o.predictions);
+    const std::string label = o.label.empty() ? o.method + " (" + std::filesystem::path(o.predictions).stem().string() + ")" : o.label;
+    const ev::EvalInfo info{o.method, label, scene, o.split, true,
+                            {{"dataset_dir", std::filesystem::absolute(dataset.dir).string()},
+                             {"predictions", std::filesystem::absolute(o.predictions).string()}}};
+    double total_ms = 0;
+    for (const auto& p : given.predictions) total_ms += p.inference_ms;
+    const double images_per_s = total_ms > 0 ? 1000.0 * given.predictions.size() / total_ms : 0.0;
+    ev::write_eval_dir(o.out, dataset, given.predictions, info, images_per_s);
+    const ev::EvalSummary s = ev::summarize(ev::results_against_labels(dataset, given.predictions));
+    std::cout << fmt::format("eval: {} from {}, {} {} images of {}\n", label, o.predictions, s.count, o.split, scene);
+    if (!given.missing.empty()) {
+      std::cout << fmt::format("  {} images of the split have no line in {} and count as failed (first: {})\n",
+                               given.missing.size(), o.predictions, given.missing.front());
+    }
+    print_errors(s);
+    std::cout << "  written: " << o.out << "/{per_image.csv,summary.json,predicted_images.txt}\n";
+    return;
+  }
+  if (o.run.empty()) throw std::invalid_argument("eval: give --run RUN_DIR (or --mean-pose, or --predictions FILE)");
   std::unique_ptr<ProgressLine> bar;
   ex::RunEvaluationOptions options;
   options.split = o.split;
@@ -59,11 +91,7 @@ void run_eval(const EvalOptions& o) {
   const ev::EvalSummary s = ev::summarize(ev::results_against_labels(dataset, r.predictions));
   std::cout << fmt::format("eval: {} ({}), {} {} images of {}\n", r.info.method_label,
                            r.info.converged ? r.run_status : "not converged", s.count, o.split, scene);
-  std::cout << fmt::format("  median error {:.3f} m, {:.2f} deg; mean {:.3f} m, {:.2f} deg\n", s.median_position_m,
-                           s.median_rotation_deg, s.mean_position_m, s.mean_rotation_deg);
-  for (const auto& [t, fraction] : s.accuracy) {
-    std::cout << fmt::format("  within {:g} m and {:g} deg: {:.1f} %\n", t.position_m, t.rotation_deg, 100 * fraction);
-  }
+  print_errors(s);
   const std::size_t n = r.predictions.size();
   std::cout << fmt::format("  {:.2f} ms per image (batch {}, {}), {:.0f} images/s\n", n == 0 ? 0.0 : r.total_ms / n,
                            o.batch, o.device, r.images_per_s);
@@ -76,9 +104,20 @@ void add_eval_command(CLI::App& app) {
   auto o = std::make_shared<EvalOptions>();
   CLI::App* cmd = app.add_subcommand("eval", torch_command_description("eval"));
   cmd->add_option("--data", o->data, "Dataset directory")->required();
-  cmd->add_option("--run", o->run, "Run directory (its final checkpoint) or a checkpoint file");
-  cmd->add_flag("--mean-pose", o->mean_pose,
+  CLI::Option* run = cmd->add_option("--run", o->run, "Run directory (its final checkpoint) or a checkpoint file");
+  CLI::Option* mean_pose = cmd->add_flag("--mean-pose", o->mean_pose,
                 "Evaluate the constant mean training pose instead of a run (the floor a regressor must beat)");
+  CLI::Option* predictions = cmd->add_option("--predictions", o->predictions,
+                  "Evaluate the poses in this file instead of a run: CSV image,x,y,z,qw,qx,qy,qz in the dataset's "
+                  "frame, or a COLMAP images.txt (docs/evaluation.md); split images it lacks count as failed")
+      ->check(CLI::ExistingFile)
+      ->excludes(run)
+      ->excludes(mean_pose);
+  cmd->add_option("--method", o->method, "With --predictions: the table row the poses belong to")
+      ->check(CLI::IsMember(ev::known_methods()))
+      ->needs(predictions);
+  cmd->add_option("--label", o->label, "With --predictions: the label in the tables (default: METHOD (FILE's stem))")
+      ->needs(predictions);
   cmd->add_option("--out", o->out, "Evaluation directory to write")->required();
   cmd->add_option("--split", o->split, "train or test")->check(CLI::IsMember({"train", "test"}))->capture_default_str();
   cmd->add_option("--batch", o->batch, "Images per forward pass (1: per-image latency)")

@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
 #if defined(GEOMLOSS_TORCH_BINARY)
   geomloss::apps::add_train_command(app);
   geomloss::apps::add_eval_command(app);
+  geomloss::apps::add_predict_command(app);
+  geomloss::apps::add_export_command(app);
   geomloss::apps::add_demo_command(app);
   geomloss::apps::add_sweep_beta_command(app);
 #elif defined(GEOMLOSS_HAVE_TRAINERS)

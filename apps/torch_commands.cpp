@@ -10,9 +10,11 @@
 
 namespace geomloss::apps {
 
-const TorchCommand kTorchCommands[4] = {
+const TorchCommand kTorchCommands[6] = {
     {"train", "Train or fine-tune PoseNet on a dataset directory with the paper's losses (docs/training.md)"},
-    {"eval", "Evaluate a trained run on a dataset split (docs/evaluation.md)"},
+    {"eval", "Evaluate a trained run, or poses from a file, on a dataset split (docs/evaluation.md)"},
+    {"predict", "Poses for photos without labels from a trained run, as CSV or COLMAP images.txt (docs/evaluation.md)"},
+    {"export", "Write a trained run's network as TorchScript for torch.jit.load (docs/training.md)"},
     {"demo",
      "The paper's experiment on the embedded synthetic scenes: synthesise, train every loss, evaluate, run the "
      "baseline, write DIR/index.md and DIR/index.html (docs/reproducing.md)"},
@@ -51,8 +53,8 @@ std::string exec_torch_binary(char** argv) {
   ::execv(binary.c_str(), argv);
   const int err = errno;
   return "'" + std::string(argv[1]) + "' is run by " + binary + ", which " +
-         (err == ENOENT ? std::string("does not exist (a build without LibTorch has no train, eval, demo or "
-                                      "sweep-beta)")
+         (err == ENOENT ? std::string("does not exist (a build without LibTorch has no train, eval, predict, "
+                                      "export, demo or sweep-beta)")
                         : "cannot be started: " + std::string(std::strerror(err)));
 }
 

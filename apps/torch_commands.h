@@ -1,4 +1,4 @@
-// The commands that need LibTorch (train, eval, demo, sweep-beta) live in a second binary,
+// The commands that need LibTorch (train, eval, predict, export, demo, sweep-beta) live in a second binary,
 // geomloss-torch, built beside geomloss. Loading LibTorch costs about 0.8 s of CPU and 160 MB
 // before main() runs; inspect, convert, import, synth, tables and localize should not pay it.
 // geomloss lists the torch commands in its --help and hands a command line that starts with
@@ -17,7 +17,7 @@ struct TorchCommand {
 };
 
 // The commands geomloss-torch adds, in --help order.
-extern const TorchCommand kTorchCommands[4];
+extern const TorchCommand kTorchCommands[6];
 
 // The description of a command of kTorchCommands; std::invalid_argument for another name.
 const char* torch_command_description(const std::string& name);

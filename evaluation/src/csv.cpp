@@ -1,6 +1,10 @@
 #include "csv.h"
 
+#include <fstream>
 #include <stdexcept>
+
+#include "geomloss/sfm/errors.h"
+#include "geomloss/sfm/text_io.h"
 
 namespace geomloss::evaluation::detail {
 
@@ -60,6 +64,28 @@ std::vector<std::string> split_csv_line(std::string_view line) {
     ++i;  // the comma
   }
   return fields;
+}
+
+std::uint64_t for_each_csv_row(const std::filesystem::path& path,
+                               const std::function<void(std::uint64_t, const std::vector<std::string>&)>& row) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw sfm::FormatError(path.string(), "cannot open the file");
+  std::string line;
+  std::uint64_t line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::string_view view = line;
+    if (line_number == 1) view = sfm::strip_utf8_bom(view);
+    std::vector<std::string> fields;
+    try {
+      fields = split_csv_line(view);
+    } catch (const std::invalid_argument& e) {
+      throw sfm::FormatError(path.string(), sfm::FormatError::Where::kLine, line_number, e.what());
+    }
+    row(line_number, fields);
+  }
+  return line_number;
 }
 
 }  // namespace geomloss::evaluation::detail

@@ -196,25 +196,12 @@ PoseResult parse_row(const CsvRowReader& row, const std::vector<std::string>& ex
 }
 
 std::vector<PoseResult> read_per_image_csv(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw sfm::FormatError(path.string(), "cannot open the file");
   const auto& standard = per_image_columns();
   std::vector<std::string> extras;
   std::vector<PoseResult> results;
   std::set<std::string> names;
-  std::string line;
-  std::uint64_t line_number = 0;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    std::string_view view = line;
-    if (line_number == 1) view = sfm::strip_utf8_bom(view);
-    std::vector<std::string> fields;
-    try {
-      fields = detail::split_csv_line(view);
-    } catch (const std::invalid_argument& e) {
-      throw sfm::FormatError(path.string(), sfm::FormatError::Where::kLine, line_number, e.what());
-    }
+  const std::uint64_t line_number = detail::for_each_csv_row(path, [&](std::uint64_t line_number,
+                                                                      const std::vector<std::string>& fields) {
     if (line_number == 1) {
       const bool prefix = fields.size() >= standard.size() &&
                           std::equal(standard.begin(), standard.end(), fields.begin());
@@ -225,7 +212,7 @@ std::vector<PoseResult> read_per_image_csv(const fs::path& path) {
                                    "[,extra columns]");
       }
       extras.assign(fields.begin() + static_cast<std::ptrdiff_t>(standard.size()), fields.end());
-      continue;
+      return;
     }
     const std::size_t expected = standard.size() + extras.size();
     if (fields.size() != expected) {
@@ -238,7 +225,7 @@ std::vector<PoseResult> read_per_image_csv(const fs::path& path) {
     if (!names.insert(results.back().image).second) {
       row.fail("image '" + results.back().image + "' is listed twice");
     }
-  }
+  });
   if (line_number == 0) throw sfm::FormatError(path.string(), "empty file: expected a header");
   return results;
 }
