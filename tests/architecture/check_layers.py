@@ -29,15 +29,19 @@ ALLOWED = {
                     "ceres", "core", "util"},
     "apps": {"experiments", "trainers", "localizer", "evaluation", "synthetic", "datasets", "sfm",
              "torch", "ceres", "core", "util"},
+    # The Python package's C++ module: bindings over the libraries, beside the command line.
+    "python": {"experiments", "trainers", "localizer", "evaluation", "synthetic", "datasets", "sfm",
+               "torch", "ceres", "core", "util"},
 }
 # Everything may be used by tests, benchmarks, fuzzers and examples; test_support only by them.
 TOP = {"tests", "bench", "fuzz", "examples"}
 # Third-party headers (by first path component) a module may include.
 EXTERNAL = {
     "opencv2": {"datasets", "synthetic", "trainers", "localizer"},
-    "torch": {"torch", "trainers", "experiments", "apps"},
-    "ATen": {"torch", "trainers", "experiments", "apps"},
-    "c10": {"torch", "trainers", "experiments", "apps"},
+    "torch": {"torch", "trainers", "experiments", "apps", "python"},
+    "ATen": {"torch", "trainers", "experiments", "apps", "python"},
+    "c10": {"torch", "trainers", "experiments", "apps", "python"},
+    "pybind11": {"python"},
     "ceres": {"ceres", "torch", "localizer"},
     "sqlite3.h": {"localizer"},
     "CLI": {"apps"},
