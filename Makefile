@@ -4,7 +4,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test test-fast demo bench clean
+.PHONY: all deps configure build test test-fast demo bench package install clean
 
 all: build
 
@@ -35,6 +35,16 @@ demo: build
 
 bench: build
 	$(BUILD_DIR)/bench/reprojection_op_bench
+
+# The .deb (CPack): $(BUILD_DIR)/geomloss_VERSION_ARCH.deb, Depends from dpkg-shlibdeps plus the
+# programs geomloss starts (gnuplot-nox) and the Python side (README, "Use geomloss from your code").
+package: build
+	cmake --build $(BUILD_DIR) --target package
+
+# cmake --install into PREFIX (default /usr/local).
+PREFIX ?= /usr/local
+install: build
+	cmake --install $(BUILD_DIR) --prefix $(PREFIX)
 
 clean:
 	rm -rf $(BUILD_DIR)

@@ -14,6 +14,7 @@ set(GEOMLOSS_INSTALL_PYTHONDIR lib/python3/dist-packages CACHE STRING
 # so the prefix can be anywhere.
 function(geomloss_rpath_to_libdir out_var from_dir)
   file(RELATIVE_PATH rel "/${from_dir}" "/${CMAKE_INSTALL_LIBDIR}")
+  string(REGEX REPLACE "/$" "" rel "${rel}")  # "../../../" for a parent folder
   set(${out_var} "$ORIGIN/${rel}" PARENT_SCOPE)
 endfunction()
 

@@ -107,7 +107,7 @@ def roots_for(demo_dir, build_dir=None):
 
 
 HELP_COMMANDS = ["", "inspect", "convert", "import", "synth", "tables", "localize", "train",
-                 "eval", "demo", "sweep-beta"]
+                 "eval", "predict", "export", "demo", "sweep-beta"]
 
 
 def write_help(build_dir, out_dir):
@@ -119,7 +119,9 @@ def write_help(build_dir, out_dir):
             r = subprocess.run(args, capture_output=True, text=True)
             name = f"{binary}{'_' + command if command else ''}.txt"
             text = f"exit {r.returncode}\n--- stdout\n{r.stdout}--- stderr\n{r.stderr}"
-            text = text.replace(exe, binary).replace(source_root(), "<SRC>")
+            # Defaults naming the build's data files (share/geomloss) hold its resolved path.
+            text = text.replace(exe, binary).replace(os.path.realpath(build_dir), "<BUILD>")
+            text = text.replace(source_root(), "<SRC>")
             with open(os.path.join(out_dir, name), "w") as f:
                 f.write(text)
 

@@ -11,6 +11,12 @@ endif()
 add_subdirectory(localizer)
 add_subdirectory(evaluation)
 add_subdirectory(apps)
+if(TARGET geomloss_python)
+  add_subdirectory(python)
+endif()
+# The installed toolkit: a prefix with the source and build trees hidden, the examples built
+# against it, and the .deb.
+add_subdirectory(install)
 
 # The layers of docs/architecture.md, and the checker's own test on planted violations.
 add_test(NAME architecture_layers COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
