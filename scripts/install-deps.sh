@@ -11,6 +11,10 @@ packages=(
   libeigen3-dev libceres-dev libgoogle-glog-dev
   # deep learning (LibTorch for C++, python3-torch for interop tests and weight export)
   libtorch-dev python3-torch python3-torchvision
+  # the Python package geomloss (pybind11 module; numpy across the boundary; PIL in its tests)
+  pybind11-dev python3-dev python3-numpy python3-pil
+  # make package: CPack's .deb reads its library Depends with dpkg-shlibdeps
+  dpkg-dev
   # images, features, SfM peer
   libopencv-dev colmap libsqlite3-dev sqlite3
   # command line, formatting, JSON

@@ -60,7 +60,8 @@ RETIRED = ["sfm_io"]  # module folders that no longer exist
 EXTERNAL_DOCS = {"src", "ceres", "torch", "ATen", "c10", "opencv2", "Eigen", "nlohmann", "fmt", "CLI", "gtest",
                  "gmock", "benchmark", "rapidcheck", "..", "usr", "proc", "sys", "tmp", "pybind11", "torchvision",
                  "csrc", "include",
-                 "demo-out", "build", "out"}  # what the build and the demo write
+                 "demo-out", "build", "out",  # what the build and the demo write
+                 "lib", "share"}  # the install layout (PREFIX/lib, PREFIX/share)
 
 SOURCE_EXT = (".h", ".hpp", ".cpp", ".cc")
 CODE_EXT = SOURCE_EXT + (".py", ".sh", ".cmake")

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """check_layers.py must pass on the tree and fail on each planted violation: an upward include,
 an upward link, OpenCV in sfm/, a find_package or warning flag outside the top CMakeLists, a
-reference to a file that does not exist, an issue number in a comment."""
+reference to a file that does not exist, an issue number in a comment, pybind11 below python/, the
+Python package linking the command line."""
 import os
 import shutil
 import sys
@@ -41,6 +42,10 @@ PLANTS = [
     ("a reference to a missing file", "trainers/src/training.cpp", "\n// See docs/no_such_page.md.\n",
      "refers to docs/no_such_page.md, which does not exist"),
     ("an issue number", "evaluation/src/tables.cpp", "\n// Added for issue #14.\n", "an issue number in code"),
+    ("pybind11 below the Python package", "datasets/src/dataset.cpp", "\n#include <pybind11/pybind11.h>\n",
+     "datasets includes <pybind11/pybind11.h>"),
+    ("the Python package linking the command line", "python/CMakeLists.txt",
+     "\ntarget_link_libraries(geomloss_python PRIVATE geomloss_commands)\n", "python links geomloss_commands"),
 ]
 
 

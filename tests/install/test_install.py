@@ -133,10 +133,10 @@ def test_deb(args):
         if args.with_python:
             expect({"python3-torch", "python3-numpy", "python3"} <= names, "Depends names python3, python3-torch, numpy")
         files = sh(["dpkg-deb", "-c", deb]).stdout
-        for rel in ["./usr/bin/geomloss", "./usr/share/geomloss/paper_results.json",
-                    "./usr/lib/cmake/geomloss/geomlossConfig.cmake", "./usr/share/doc/geomloss/README.md"] + \
-                (["./usr/lib/python3/dist-packages/geomloss/__init__.py"] if args.with_python else []):
-            expect(f" {rel}\n" in files, f"the .deb holds {rel}")
+        for rel in ["usr/bin/geomloss", "usr/share/geomloss/paper_results.json",
+                    "usr/lib/cmake/geomloss/geomlossConfig.cmake", "usr/share/doc/geomloss/README.md"] + \
+                (["usr/lib/python3/dist-packages/geomloss/__init__.py"] if args.with_python else []):
+            expect(f" ./{rel}\n" in files, f"the .deb holds /{rel}")
         root = os.path.join(tmp, "unpacked", "elsewhere")
         os.makedirs(root)
         sh(["dpkg-deb", "-x", deb, root])
