@@ -39,6 +39,7 @@ std::vector<Prediction> read_csv(const fs::path& file, std::vector<std::uint64_t
       if (!timed && f != kColumns) fail("expected the header image,x,y,z,qw,qx,qy,qz[,inference_ms]");
       return;
     }
+    if (f.size() == 1 && f[0].empty()) return;  // a blank line
     const std::size_t expected = kColumns.size() + (timed ? 1 : 0);
     if (f.size() != expected) fail(fmt::format("{} fields, expected {} (as the header)", f.size(), expected));
     const auto number = [&](std::size_t i) {

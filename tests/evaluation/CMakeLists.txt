@@ -33,3 +33,8 @@ geomloss_add_test(evaluation_tables_cli_test
 target_include_directories(evaluation_tables_cli_test PRIVATE ${EVALUATION_TEST_INCLUDES})
 target_compile_definitions(evaluation_tables_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(evaluation_tables_cli_test geomloss)
+# Predictions files (geomloss predict, eval --predictions) and the data-file lookup.
+geomloss_add_test(evaluation_predictions_test
+  SOURCES predictions_test.cpp
+  LIBS geomloss::test_support geomloss::evaluation geomloss::util)
+target_include_directories(evaluation_predictions_test PRIVATE ${EVALUATION_TEST_INCLUDES})

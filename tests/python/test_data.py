@@ -7,7 +7,7 @@ from Python.
 - a centre crop without resizing is the photo's pixels as PIL decodes them, p / 127.5 - 1;
 - labels are the model's poses (centre - frame_offset, w >= 0), and the visible points are
   points the image observes, both checked with a reader of COLMAP's binary files written here;
-- read_model agrees with that reader, reads NVM, and bad files raise geomloss.FormatError with
+- read_model agrees with that reader, reads NVM and Bundler, and bad files raise geomloss.FormatError with
   the C++ message (file and byte offset or line).
 Needs GEOMLOSS_BIN_DIR (to synthesise the dataset); exits 77 without torch.
 """
@@ -188,6 +188,25 @@ class DatasetTest(unittest.TestCase):
         self.assertEqual(m["points3D"]["rgb"].tolist(), [[200, 100, 50]])
         self.assertEqual(m["images"]["points2D"][0].tolist(), [[1.5, -2.0]])
         self.assertEqual(m["cameras"]["params"][1][0], 600)
+
+    def test_read_model_bundler(self):
+        folder = os.path.join(TMP.path, "bundler")
+        os.makedirs(folder)
+        with open(os.path.join(folder, "bundle.out"), "w") as f:
+            # Camera 0: R = I, t = (1, 2, 3); camera 1 unregistered; one point seen by camera 0.
+            f.write("# Bundle file v0.3\n2 1\n400 0 0\n1 0 0\n0 1 0\n0 0 1\n1 2 3\n"
+                    + "0 0 0\n" * 5 + "0.5 -1 2\n10 20 30\n1 0 5 3.5 -4\n")
+        with open(os.path.join(folder, "list.txt"), "w") as f:
+            f.write("first.jpg 0 400\nsecond.jpg\n")
+        m = geomloss.read_model(os.path.join(folder, "bundle.out"))
+        self.assertEqual((m["format"], m["unregistered"], m["images"]["name"]), ("bundler", 1, ["first.jpg"]))
+        # COLMAP's frame: rows 2 and 3 of R and t negated; the centre -R^T t is the same.
+        np.testing.assert_allclose(m["images"]["t"][0], [1, -2, -3])
+        np.testing.assert_allclose(m["images"]["centre"][0], [-1, -2, -3], atol=1e-12)
+        np.testing.assert_allclose(np.abs(m["images"]["q"][0]), [0, 1, 0, 0], atol=1e-12)
+        self.assertEqual(m["points3D"]["xyz"].tolist(), [[0.5, -1.0, 2.0]])
+        self.assertEqual(m["images"]["points2D"][0].tolist(), [[3.5, 4.0]])  # y down, principal point 0
+        self.assertEqual(m["cameras"]["model"], ["RADIAL"])
 
     def test_errors_are_python_exceptions_with_the_cpp_message(self):
         broken = os.path.join(TMP.path, "broken_model")

@@ -5,7 +5,7 @@
 //   CSV (a name not ending in .txt): the header exactly image,x,y,z,qw,qx,qy,qz[,inference_ms],
 //     then one row per image: the camera centre in the dataset's ORIGINAL frame and q = (w, x,
 //     y, z), world to camera (any non-zero scale). All seven pose fields empty: no pose (a
-//     failed image). RFC 4180 quoting; numbers as C's strtod reads them.
+//     failed image). Blank lines are skipped. RFC 4180 quoting; each number a whole finite field.
 //   COLMAP images.txt (a name ending in .txt): as COLMAP writes it (q and t = -R c); the image
 //     and camera ids are not used, images are matched by name.
 #pragma once
