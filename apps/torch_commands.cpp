@@ -10,9 +10,11 @@
 
 namespace geomloss::apps {
 
-const TorchCommand kTorchCommands[3] = {
+const TorchCommand kTorchCommands[5] = {
     {"train", "Train or fine-tune PoseNet on a dataset directory with the paper's losses (docs/training.md)"},
-    {"eval", "Evaluate a trained run on a dataset split (docs/evaluation.md)"},
+    {"eval", "Evaluate a trained run, or poses from a file, on a dataset split (docs/evaluation.md)"},
+    {"predict", "Poses for photos without labels from a trained run, as CSV or COLMAP images.txt (docs/evaluation.md)"},
+    {"export", "Write a trained run's network as TorchScript for torch.jit.load (docs/training.md)"},
     {"pretrain",
      "Learn backbone weights on other scenes for `train --pretrained` (pose regression, one head per dataset; "
      "docs/training.md)"},
@@ -50,8 +52,8 @@ std::string exec_torch_binary(char** argv) {
   ::execv(binary.c_str(), argv);
   const int err = errno;
   return "'" + std::string(argv[1]) + "' is run by " + binary + ", which " +
-         (err == ENOENT ? std::string("does not exist (a build without LibTorch has no train, eval or "
-                                      "pretrain)")
+         (err == ENOENT ? std::string("does not exist (a build without LibTorch has no train, eval, predict, "
+                                      "export or pretrain)")
                         : "cannot be started: " + std::string(std::strerror(err)));
 }
 

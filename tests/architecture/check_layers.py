@@ -29,15 +29,19 @@ ALLOWED = {
                     "ceres", "core", "util"},
     "apps": {"experiments", "trainers", "localizer", "evaluation", "synthetic", "datasets", "sfm",
              "torch", "ceres", "core", "util"},
+    # The Python package's C++ module: bindings over the libraries, beside the command line.
+    "python": {"experiments", "trainers", "localizer", "evaluation", "synthetic", "datasets", "sfm",
+               "torch", "ceres", "core", "util"},
 }
 # Everything may be used by tests, benchmarks, fuzzers and examples; test_support only by them.
 TOP = {"tests", "bench", "fuzz", "examples"}
 # Third-party headers (by first path component) a module may include.
 EXTERNAL = {
     "opencv2": {"datasets", "synthetic", "trainers", "localizer"},
-    "torch": {"torch", "trainers", "experiments", "apps"},
-    "ATen": {"torch", "trainers", "experiments", "apps"},
-    "c10": {"torch", "trainers", "experiments", "apps"},
+    "torch": {"torch", "trainers", "experiments", "apps", "python"},
+    "ATen": {"torch", "trainers", "experiments", "apps", "python"},
+    "c10": {"torch", "trainers", "experiments", "apps", "python"},
+    "pybind11": {"python"},
     "ceres": {"ceres", "torch", "localizer"},
     "sqlite3.h": {"localizer"},
     "CLI": {"apps"},
@@ -56,7 +60,8 @@ RETIRED = ["sfm_io"]  # module folders that no longer exist
 EXTERNAL_DOCS = {"src", "ceres", "torch", "ATen", "c10", "opencv2", "Eigen", "nlohmann", "fmt", "CLI", "gtest",
                  "gmock", "benchmark", "rapidcheck", "..", "usr", "proc", "sys", "tmp", "pybind11", "torchvision",
                  "csrc", "include",
-                 "demo-out", "build", "out"}  # what the build and the demo write
+                 "demo-out", "build", "out",  # what the build and the demo write
+                 "lib", "share"}  # the install layout (PREFIX/lib, PREFIX/share)
 
 SOURCE_EXT = (".h", ".hpp", ".cpp", ".cc")
 CODE_EXT = SOURCE_EXT + (".py", ".sh", ".cmake")
