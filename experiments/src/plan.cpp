@@ -315,6 +315,12 @@ Plan parse_plan(const json& j, const std::string& path) {
       r.fail(f, "a " + kind + " method takes no loss, init, pretrained or train options");
     }
     pm.label = m.contains("label") ? r.string_at(m, f, "label") : method_label(pm, plan);
+    for (std::size_t k = 0; k < plan.methods.size(); ++k) {
+      if (plan.methods[k].label == pm.label) {
+        r.fail(f + ".label", "'" + pm.label + "' is also the label of methods[" + std::to_string(k) +
+                                 "]: the tables need one label per method (give 'label')");
+      }
+    }
     plan.methods.push_back(std::move(pm));
   }
   if (plan.methods.empty()) r.fail("methods", "expected at least one method");

@@ -92,6 +92,8 @@ TEST(experiments_plan, ErrorsNameTheField) {
   EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["until_converged"] = 1; }).find("a flag: expected true or false"),
             std::string::npos);
   EXPECT_NE(with([](json& j) { j["geomloss_plan"] = 2; }).find("geomloss_plan: expected 1"), std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][2]["label"] = "learned sigma"; }).find("methods[2].label: 'learned sigma' is also the label of methods[1]"),
+            std::string::npos);
 }
 
 // A comparison of trained methods with unequal budgets is refused: the two-step run against
