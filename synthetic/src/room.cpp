@@ -662,27 +662,50 @@ SyntheticDataset make_room(const PresetOptions& o) {
   po.threads = o.threads;
   ds.points = sample_scene_points(ds.scene, po);
 
-  const int n_train = std::max(1, o.train_sequences > 0 ? o.train_sequences : 4);
-  const int n_test = std::max(0, o.test_sequences > 0 ? o.test_sequences : 2);
+  // Each sequence walks a loop around the middle of the room (7-Scenes' sequences are sweeps
+  // of one space from around it), the camera in hand looking ahead along the loop or turned
+  // in towards the furniture or out towards the walls. Loops differ in size, height and
+  // direction; a test loop lies between training loops (about 0.2 m from the nearest in
+  // size and height) and goes both ways round, as two training loops go each way.
+  struct Loop {
+    double scale, height;
+    int direction;  // +1 counter-clockwise seen from above
+  };
+  const std::vector<Loop> train_loops = {{0.6, 1.25, 1}, {1.0, 1.25, -1}, {0.6, 1.6, -1}, {1.0, 1.6, 1}};
+  const std::vector<Loop> test_loops = {{0.8, 1.42, 1}, {0.8, 1.42, -1}};
+  const int n_train = std::clamp(o.train_sequences > 0 ? o.train_sequences : 4, 1, static_cast<int>(train_loops.size()));
+  const int n_test = std::clamp(o.test_sequences > 0 ? o.test_sequences : 2, 0, static_cast<int>(test_loops.size()));
   const int frames = o.frames_per_sequence > 0 ? o.frames_per_sequence : 64;
   Rng traj(hash_seed({o.seed, 0x2003ULL}));
   int index = 0;
   for (int s = 0; s < n_train + n_test; ++s) {
+    const Loop loop = s < n_train ? train_loops[static_cast<std::size_t>(s)] : test_loops[static_cast<std::size_t>(s - n_train)];
     const double duration = 40.0;
-    const auto nx = detail::SmoothNoise::make(traj, 1.0, 0.02), ny = detail::SmoothNoise::make(traj, 1.0, 0.025);
-    const auto nz = detail::SmoothNoise::make(traj, 1.0, 0.03);
-    const auto nyaw = detail::SmoothNoise::make(traj, deg(40), 0.03);
-    const auto npitch = detail::SmoothNoise::make(traj, deg(14), 0.05);
+    const auto nr = detail::SmoothNoise::make(traj, 0.04, 0.05), nz = detail::SmoothNoise::make(traj, 0.04, 0.04);
+    const auto npitch = detail::SmoothNoise::make(traj, deg(8), 0.05);
     const auto nroll = detail::SmoothNoise::make(traj, deg(3), 0.08);
+    const auto nyaw = detail::SmoothNoise::make(traj, deg(10), 0.08);
     const auto shake_yaw = detail::SmoothNoise::make(traj, deg(0.8), 1.8);
     const auto shake_pitch = detail::SmoothNoise::make(traj, deg(0.8), 2.1);
     const auto shake_pos = detail::SmoothNoise::make(traj, 0.004, 1.5);
-    const double yaw0 = traj.uniform(0, 2 * kPi);
-    const double turn = (traj.chance(0.5) ? 1 : -1) * traj.uniform(0.6, 1.2) * 2 * kPi / duration;
+    const double phase0 = traj.uniform(0, 2 * kPi);
+    const double laps = traj.uniform(0.9, 1.1);  // about one lap per sequence
+    detail::Keyframes look;  // ahead, turned in, turned out
+    look.period = 6;
+    look.blend = 0.5;
+    for (int k = 0; k <= static_cast<int>(duration / look.period) + 1; ++k) {
+      const double u = traj.uniform();
+      const double base = u < 0.5 ? 0.0 : u < 0.75 ? deg(55) : deg(-55);
+      look.values.push_back(loop.direction * base + deg(traj.uniform(-20, 20)));
+    }
     auto pose_at = [=](double t) {
-      const Eigen::Vector3d c(2.0 + 1.0 * nx(t) + shake_pos(t), 1.25 + 0.42 * ny(t) + shake_pos(t + 3.0),
-                              1.4 + 0.28 * nz(t));
-      const double yaw = yaw0 + turn * t + nyaw(t) + shake_yaw(t);
+      const double a = phase0 + loop.direction * 2 * kPi * laps * t / duration;
+      const double rx = 1.05 * loop.scale * (1 + nr(t)), ry = 0.45 * loop.scale * (1 + nr(t + 5.0));
+      const Eigen::Vector3d c(2.0 + rx * std::cos(a) + shake_pos(t), 1.25 + ry * std::sin(a) + shake_pos(t + 3.0),
+                              loop.height + nz(t));
+      // Ahead along the loop: the tangent of the ellipse in the direction of travel.
+      const double ahead = std::atan2(loop.direction * ry * std::cos(a), -loop.direction * rx * std::sin(a));
+      const double yaw = ahead + look(t) + nyaw(t) + shake_yaw(t);
       const double pitch = deg(-18) + npitch(t) + shake_pitch(t);
       const Eigen::Vector3d forward(std::cos(pitch) * std::cos(yaw), std::cos(pitch) * std::sin(yaw), std::sin(pitch));
       return look_along(c, forward, Eigen::Vector3d::UnitZ(), nroll(t));

@@ -486,8 +486,11 @@ SyntheticDataset make_street(const PresetOptions& o) {
   const double ts = o.texel_scale > 0 ? o.texel_scale : 1.0;
   const double facade_density = 32 * ts, ground_density = 24 * ts, object_density = 64 * ts;
 
+  // Training walks along the street in both directions on both sides, and across it; each
+  // test walk runs between two training walks going its way and the other (3 m from each), as
+  // Cambridge's test sequences are other walks through the same street.
   const std::vector<Path> train_paths = {{{-44, -13}, {44, -13}}, {{44, 12}, {-44, 12}}, {{44, -7}, {-44, -7}},
-                                         {{-20, -16}, {-20, 16}}, {{22, 16}, {22, -16}}};
+                                         {{-44, 6}, {44, 6}},     {{-20, -16}, {-20, 16}}, {{22, 16}, {22, -16}}};
   const std::vector<Path> test_paths = {{{-44, -10}, {44, -10}}, {{-44, 9}, {44, 9}}, {{44, 15.5}, {-44, 15.5}}};
   std::vector<Path> all_paths = train_paths;
   all_paths.insert(all_paths.end(), test_paths.begin(), test_paths.end());
@@ -698,7 +701,7 @@ SyntheticDataset make_street(const PresetOptions& o) {
   ds.points = sample_scene_points(ds.scene, po);
 
   // Trajectories.
-  const int n_train = std::clamp(o.train_sequences > 0 ? o.train_sequences : 5, 1, static_cast<int>(train_paths.size()));
+  const int n_train = std::clamp(o.train_sequences > 0 ? o.train_sequences : 6, 1, static_cast<int>(train_paths.size()));
   const int n_test = std::clamp(o.test_sequences > 0 ? o.test_sequences : 3, 0, static_cast<int>(test_paths.size()));
   const int frames = o.frames_per_sequence > 0 ? o.frames_per_sequence : 64;
   Rng traj(hash_seed({o.seed, 0x7ea1ULL}));
@@ -720,19 +723,23 @@ SyntheticDataset make_street(const PresetOptions& o) {
     detail::Keyframes look;
     look.period = 7;
     look.blend = 0.5;
+    // Walkers look mostly where they go (as Cambridge's phone videos do), sometimes at the
+    // shop fronts half left or right, now and then straight across.
     for (int k = 0; k <= static_cast<int>(duration / look.period) + 1; ++k) {
       const double u = traj.uniform();
       double base = 0;
-      if (u < 0.5) {
+      if (u < 0.6) {
         base = 0;
-      } else if (u < 0.7) {
-        base = deg(90);
+      } else if (u < 0.75) {
+        base = deg(35);
       } else if (u < 0.9) {
-        base = deg(-90);
+        base = deg(-35);
+      } else if (u < 0.95) {
+        base = deg(90);
       } else {
-        base = deg(180);
+        base = deg(-90);
       }
-      look.values.push_back(base + deg(traj.uniform(-25, 25)));
+      look.values.push_back(base + deg(traj.uniform(-15, 15)));
     }
     auto pose_at = [=](double t) {
       const double along = std::clamp(t, 0.0, duration) * speed;

@@ -73,31 +73,35 @@ TEST(SyntheticPresets, StreetLayout) {
   expect_points_on_their_surfaces(ds);
   expect_frames_well_formed(ds);
   expect_cameras_in_free_space(ds, 0.5);
-  ASSERT_EQ(ds.sequences.size(), 8u);
+  ASSERT_EQ(ds.sequences.size(), 9u);
   int train = 0, test = 0;
   for (const auto& s : ds.sequences) (s.test ? test : train)++;
-  EXPECT_EQ(train, 5);
+  EXPECT_EQ(train, 6);
   EXPECT_EQ(test, 3);
   EXPECT_GE(ds.scene.occluders().size(), 10u);
 }
 
-TEST(SyntheticPresets, StreetCamerasWalkAtEyeHeightLookingAlongAndAcrossOnSeparatePaths) {
+TEST(SyntheticPresets, StreetCamerasWalkAtEyeHeightLookingMostlyWhereTheyGoOnSeparatePaths) {
   const auto& ds = small_street();
   std::vector<Eigen::Vector3d> train;
-  int aligned = 0, frames = 0;
+  int ahead = 0, roughly_ahead = 0, frames = 0;
   for (const auto& s : ds.sequences) {
+    // The walking direction: from the sequence's first centre to its last.
+    const Eigen::Vector3d walk = s.frames.back().pose.centre - s.frames.front().pose.centre;
+    const double heading = std::atan2(walk.y(), walk.x()) * 180 / M_PI;
     for (const auto& f : s.frames) {
       ASSERT_GT(f.pose.centre.z(), 1.45);
       ASSERT_LT(f.pose.centre.z(), 1.8);
-      const double yaw = yaw_deg(f.pose);
-      double m = std::fmod(std::abs(yaw), 90.0);
-      m = std::min(m, 90.0 - m);
-      aligned += m < 30.0;
+      double off = std::fmod(std::abs(yaw_deg(f.pose) - heading), 360.0);
+      off = std::min(off, 360.0 - off);
+      ahead += off < 25.0;
+      roughly_ahead += off < 60.0;
       ++frames;
       if (!s.test) train.push_back(f.pose.centre);
     }
   }
-  EXPECT_GT(static_cast<double>(aligned) / frames, 0.75) << "looking along or across the street";
+  EXPECT_GT(static_cast<double>(ahead) / frames, 0.45) << "mostly looking where they walk";
+  EXPECT_GT(static_cast<double>(roughly_ahead) / frames, 0.8) << "now and then half left or right, rarely across";
   // Test frames lie on other paths: far from every training frame, except where a test path
   // crosses one of the transverse training paths.
   int near = 0, test_frames = 0;
@@ -111,6 +115,30 @@ TEST(SyntheticPresets, StreetCamerasWalkAtEyeHeightLookingAlongAndAcrossOnSepara
     }
   }
   EXPECT_LT(static_cast<double>(near) / test_frames, 0.1);
+}
+
+// The room's sequences are loops around its middle; each test loop lies between training
+// loops: its frames are 0.1 m and more from every training frame.
+TEST(SyntheticPresets, RoomTestLoopsRunBetweenTrainingLoops) {
+  const auto& ds = small_room();
+  std::vector<Eigen::Vector3d> train;
+  for (const auto& s : ds.sequences) {
+    if (!s.test) {
+      for (const auto& f : s.frames) train.push_back(f.pose.centre);
+    }
+  }
+  std::vector<double> nearest;
+  for (const auto& s : ds.sequences) {
+    if (!s.test) continue;
+    for (const auto& f : s.frames) {
+      double best = 1e9;
+      for (const auto& c : train) best = std::min(best, (c - f.pose.centre).norm());
+      nearest.push_back(best);
+    }
+  }
+  ASSERT_FALSE(nearest.empty());
+  std::sort(nearest.begin(), nearest.end());
+  EXPECT_GT(nearest[nearest.size() / 2], 0.11) << "median distance of a test camera to the training ones";
 }
 
 TEST(SyntheticPresets, RoomLayoutAndHandHeldSequences) {
