@@ -93,6 +93,7 @@ class PlanReader {
         if (value.get<bool>()) out.emplace_back(name, "");
         continue;
       }
+      if (trainers::is_train_number(name) && !value.is_number()) fail(f, "expected a number");
       out.emplace_back(name, option_text(value, f));
     }
     return out;

@@ -13,6 +13,13 @@ if(TARGET geomloss::trainers)
   add_dependencies(apps_demo_e2e_test geomloss)
 endif()
 
+# `geomloss experiment`: bad plans, and a killed training step resumed when run again.
+if(TARGET geomloss::trainers)
+  geomloss_add_test(apps_experiment_cli_test SOURCES experiment_cli_test.cpp LIBS geomloss::test_support LABELS torch)
+  target_compile_definitions(apps_experiment_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
+  add_dependencies(apps_experiment_cli_test geomloss)
+endif()
+
 # `geomloss sweep-beta` on a tiny synthetic street.
 if(TARGET geomloss::trainers)
   geomloss_add_test(apps_sweep_beta_cli_test SOURCES sweep_beta_cli_test.cpp

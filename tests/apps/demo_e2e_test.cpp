@@ -1,20 +1,24 @@
-// `geomloss demo --quick` end to end: the report's tables and plots exist, each loss's
-// training loss fell (or the run is recorded as not converged, and the table says so), and
-// the learned-sigma network beats the constant mean training pose on the test split.
+// `geomloss demo --quick` end to end: the report opens with the headline tables (methods x
+// scenes, ranges over seeds) and puts the steps last, folded; its paths are relative; every
+// finding obeys the rule over seeds, checked against a signed-rank test computed here from the
+// per-image errors; every trained method ran on every seed; a second run reuses every step.
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "geomloss/testing/scenes.h"
 #include "geomloss/testing/command.h"
+#include "geomloss/testing/files.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p);
@@ -25,76 +29,170 @@ std::string read_text(const fs::path& p) {
 
 nlohmann::json read_json(const fs::path& p) { return nlohmann::json::parse(read_text(p)); }
 
-double number(const nlohmann::json& s, const char* key) {
-  return s.at(key).is_string() ? INFINITY : s.at(key).get<double>();
+// image -> error, from an evaluation directory's per_image.csv (column by its header name).
+std::map<std::string, double> per_image_errors(const fs::path& eval_dir, const std::string& column) {
+  std::ifstream in(eval_dir / "per_image.csv");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  for (std::stringstream ss(line); std::getline(ss, line, ',');) header.push_back(line);
+  const auto col = std::find(header.begin(), header.end(), column) - header.begin();
+  EXPECT_LT(col, static_cast<long>(header.size())) << eval_dir << ": no column " << column;
+  std::map<std::string, double> errors;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    for (std::stringstream ss(line); std::getline(ss, line, ',');) cells.push_back(line);
+    errors[cells.at(0)] = std::stod(cells.at(col));
+  }
+  return errors;
 }
 
-// Mean of the "loss" of the first and last three log lines.
-std::pair<double, double> first_last_loss(const fs::path& run) {
-  std::vector<double> loss;
-  std::ifstream in(run / "log.jsonl");
-  for (std::string line; std::getline(in, line);) loss.push_back(nlohmann::json::parse(line)["loss"].get<double>());
-  EXPECT_GE(loss.size(), 6u) << run;
-  if (loss.size() < 6) return {0, 0};
-  const std::size_t n = loss.size();
-  return {(loss[0] + loss[1] + loss[2]) / 3, (loss[n - 1] + loss[n - 2] + loss[n - 3]) / 3};
+// One-sided p of "a smaller than b" by the normal approximation of Wilcoxon's signed-rank
+// statistic (mean ranks for ties, zero differences dropped, continuity correction): a second,
+// independent computation to hold the report's exact test against.
+double signed_rank_p_normal(const std::map<std::string, double>& a, const std::map<std::string, double>& b) {
+  std::vector<double> d;
+  for (const auto& [image, ea] : a) {
+    const double diff = b.at(image) - ea;
+    if (diff != 0 && !std::isnan(diff)) d.push_back(diff);
+  }
+  const std::size_t n = d.size();
+  if (n == 0) return 1;
+  std::vector<std::size_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t i, std::size_t j) { return std::abs(d[i]) < std::abs(d[j]); });
+  double w_plus = 0, tie_term = 0;
+  for (std::size_t i = 0; i < n;) {
+    std::size_t j = i;
+    while (j + 1 < n && std::abs(d[order[j + 1]]) == std::abs(d[order[i]])) ++j;
+    const double rank = (i + j + 2) / 2.0;
+    const double t = static_cast<double>(j - i + 1);
+    tie_term += t * t * t - t;
+    for (std::size_t k = i; k <= j; ++k) w_plus += d[order[k]] > 0 ? rank : 0;
+    i = j + 1;
+  }
+  const double mean = n * (n + 1) / 4.0;
+  const double var = n * (n + 1) * (2 * n + 1) / 24.0 - tie_term / 48.0;
+  const double z = (w_plus - mean - 0.5) / std::sqrt(var);
+  return 0.5 * std::erfc(z / std::sqrt(2.0));
 }
 
-TEST(DemoQuick, ReportTablesPlotsAndLearning) {
+TEST(DemoQuick, ReportStructureAndTheRuleOverSeeds) {
   geomloss::testing::TempDir tmp("demo_e2e");
   const fs::path out = tmp.path() / "demo";
   const std::string cmd = std::string(GEOMLOSS_BINARY) + " demo --quick --out " + out.string();
   geomloss::testing::CommandResult r = geomloss::testing::run_command(cmd);
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("[1/")) << "progress counters";
 
-  for (const char* f : {"index.md", "index.html", "demo.json", "scenes.md", "scenes.tex", "scenes.csv"}) {
+  for (const char* f : {"index.md", "index.html", "experiment.json", "headline_errors.md", "headline_errors.csv",
+                        "headline_accuracy.md"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
+  const auto record = read_json(out / "experiment.json");
+  const std::vector<std::string> scenes = {"synthetic-street", "synthetic-room"};
+  const std::vector<std::string> methods = {"mean-pose", "retrieval", "baseline", "beta", "sigma",
+                                            "sigma-control", "reprojection", "sigma+reprojection"};
+  ASSERT_EQ(record["seeds"].size(), 2u) << "two seeds in --quick";
+
+  // The report opens with the answer and ends with the steps, folded; its paths are relative.
   const std::string index = read_text(out / "index.md");
-  EXPECT_THAT(index, HasSubstr("Findings"));
-  EXPECT_THAT(index, HasSubstr("Speed per image"));
-  const auto demo = read_json(out / "demo.json");
-  for (const char* scene : {"synthetic-street", "synthetic-room"}) {
+  const std::string html = read_text(out / "index.html");
+  const auto headline_at = index.find("Median position and rotation error");
+  const auto steps_at = index.find("Steps, commands and timings");
+  ASSERT_NE(headline_at, std::string::npos);
+  ASSERT_NE(steps_at, std::string::npos);
+  EXPECT_LT(headline_at, index.find("Findings"));
+  EXPECT_LT(index.find("Findings"), steps_at);
+  EXPECT_LT(headline_at, index.find("$ geomloss")) << "no command line before the headline";
+  EXPECT_THAT(html, HasSubstr("<details"));
+  EXPECT_LT(html.find("<details"), html.find("Steps, commands and timings"));
+  EXPECT_THAT(index, Not(HasSubstr(tmp.path().string())));
+  EXPECT_THAT(html, Not(HasSubstr(tmp.path().string())));
+  EXPECT_THAT(index, HasSubstr("nearest training camera"));
+  EXPECT_THAT(index, HasSubstr("Schedules"));
+  EXPECT_THAT(index, HasSubstr("Did the learned weighting learn"));
+
+  // The headline table: one row per method, a cell per scene with the range over seeds.
+  const std::string headline = read_text(out / "headline_errors.md");
+  for (const std::string& scene : scenes) EXPECT_THAT(headline, HasSubstr(scene));
+  for (const std::string& scene : scenes) {
     SCOPED_TRACE(scene);
-    for (const char* f : {"loss_functions_", "plots/cdf_position_", "plots/cdf_rotation_"}) {
-      const std::string stem = std::string(f) + scene;
-      EXPECT_TRUE(fs::exists(out / (stem + (f[0] == 'p' ? ".png" : ".md")))) << stem;
-    }
-    const std::string table = read_text(out / (std::string("loss_functions_") + scene + ".md"));
-    const auto& evals = demo["scenes"][scene];
-    for (const char* method : {"beta", "sigma", "reprojection", "sigma+reprojection", "mean-pose", "baseline"}) {
-      ASSERT_TRUE(evals.contains(method)) << method;
-    }
-    // Every loss's training loss fell, or the run says it did not converge and the table shows it.
-    for (const char* method : {"beta", "sigma", "reprojection", "sigma+reprojection"}) {
-      const fs::path run = out / "runs" / scene / method;
-      const auto summary = read_json(run / "summary.json");
-      const auto [first, last] = first_last_loss(run);
-      if (summary["status"] == "finished") {
-        EXPECT_LT(last, first) << method << ": the training loss did not fall";
-      } else {
-        EXPECT_EQ(summary["status"], "not_converged") << method;
-        EXPECT_THAT(table, HasSubstr("does not converge")) << method;
+    const auto& per_method = record["datasets"][scene]["methods"];
+    for (const std::string& m : methods) {
+      ASSERT_TRUE(per_method.contains(m)) << m;
+      const auto& a = per_method[m];
+      EXPECT_THAT(headline, HasSubstr(a["label"].get<std::string>()));
+      const bool trained = m != "mean-pose" && m != "retrieval" && m != "baseline";
+      EXPECT_EQ(a["per_seed"].size(), trained ? 2u : 1u) << m;
+      EXPECT_LE(a["min_position_m"].get<double>(), a["median_position_m"].get<double>()) << m;
+      EXPECT_LE(a["median_position_m"].get<double>(), a["max_position_m"].get<double>()) << m;
+      for (const auto& s : a["per_seed"]) {
+        const fs::path dir = out / s["eval_dir"].get<std::string>();
+        EXPECT_TRUE(fs::exists(dir / "summary.json")) << dir;
+        EXPECT_NEAR(read_json(dir / "summary.json")["median_position_m"].get<double>(),
+                    s["median_position_m"].get<double>(), 1e-9);
       }
     }
-    EXPECT_EQ(read_json(out / "runs" / scene / "sigma" / "summary.json")["status"], "finished");
-    // Learned sigma against the mean training pose on the test split: a clear margin in rotation
-    // (a quarter less error at least; the quick demo measured 46 % and 80 % less) in both scenes, and a lower position error on the street, whose
-    // cameras spread over 120 m. In the 4 x 3 m room the test paths pass near its centre,
-    // so the mean centre is a strong guess that the briefly trained network does not beat
-    // (the report states it).
-    const auto sigma = read_json(fs::path(evals["sigma"].get<std::string>()) / "summary.json");
-    const auto mean = read_json(fs::path(evals["mean-pose"].get<std::string>()) / "summary.json");
-    EXPECT_LT(number(sigma, "median_rotation_deg"), 0.75 * number(mean, "median_rotation_deg"));
-    if (std::string(scene) == "synthetic-street") {
-      EXPECT_LT(number(sigma, "median_position_m"), number(mean, "median_position_m"));
+  }
+
+  // Every finding follows the rule, by a second computation from the per-image errors: with 2
+  // seeds, "A beats B" needs the test to favour A in every seed. Verdicts are checked where
+  // the normal approximation is far from the threshold (the report's test is exact for n <= 40).
+  ASSERT_FALSE(record["comparisons"].empty());
+  std::size_t checked = 0;
+  for (const auto& c : record["comparisons"]) {
+    const std::string scene = c["dataset"], a = c["a"], b = c["b"], what = c["error"];
+    SCOPED_TRACE(scene + ": " + a + " vs " + b + ", " + what);
+    const std::string column = what == "position" ? "position_error_m" : "rotation_error_deg";
+    const auto& sa = record["datasets"][scene]["methods"][a]["per_seed"];
+    const auto& sb = record["datasets"][scene]["methods"][b]["per_seed"];
+    const std::size_t seeds = std::max(sa.size(), sb.size());
+    ASSERT_EQ(c["p"].size(), seeds);
+    bool all_a = true, all_b = true, any_unclear_a = false, any_unclear_b = false;
+    for (std::size_t s = 0; s < seeds; ++s) {
+      const auto ea = per_image_errors(out / sa[sa.size() == 1 ? 0 : s]["eval_dir"].get<std::string>(), column);
+      const auto eb = per_image_errors(out / sb[sb.size() == 1 ? 0 : s]["eval_dir"].get<std::string>(), column);
+      ASSERT_EQ(ea.size(), eb.size());
+      const double pa = signed_rank_p_normal(ea, eb), pb = signed_rank_p_normal(eb, ea);
+      EXPECT_NEAR(c["p"][s].get<double>(), pa, 0.03);
+      EXPECT_NEAR(c["p_reverse"][s].get<double>(), pb, 0.03);
+      all_a = all_a && pa < 0.03;
+      all_b = all_b && pb < 0.03;
+      any_unclear_a = any_unclear_a || pa > 0.08;
+      any_unclear_b = any_unclear_b || pb > 0.08;
+    }
+    const std::string verdict = c["verdict"];
+    if (all_a) {
+      EXPECT_EQ(verdict, a);
+      ++checked;
+    }
+    if (all_b) {
+      EXPECT_EQ(verdict, b);
+      ++checked;
+    }
+    if (any_unclear_a && any_unclear_b) {
+      EXPECT_EQ(verdict, "no clear difference");
+      ++checked;
+    }
+    if (any_unclear_a) {
+      EXPECT_NE(verdict, a);
+    }
+    if (any_unclear_b) {
+      EXPECT_NE(verdict, b);
     }
   }
+  EXPECT_GT(checked, 0u);
+  for (const auto& f : record["findings"]) EXPECT_THAT(index, HasSubstr(f.get<std::string>().substr(0, 40)));
+
+  // The learned weighting is checked for every sigma run and every seed.
+  EXPECT_EQ(record["learned_weighting"].size(), scenes.size() * 2 /* sigma, control */ * 2 /* seeds */);
+
   // A second demo reuses every step.
   r = geomloss::testing::run_command(cmd);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("[cached]"));
-  EXPECT_THAT(r.output, ::testing::Not(HasSubstr("$ geomloss train")));
+  EXPECT_THAT(r.output, Not(HasSubstr("$ geomloss train")));
 }
 
 }  // namespace

@@ -91,6 +91,10 @@ TEST(experiments_plan, ErrorsNameTheField) {
             std::string::npos);
   EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["until_converged"] = 1; }).find("a flag: expected true or false"),
             std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["iterations"] = "many"; })
+                .find("methods[1].train.iterations: expected a number"),
+            std::string::npos);
+  EXPECT_EQ(with([](json& j) { j["methods"][1]["train"]["norm"] = "huber:0.5"; }), "") << "a word option takes a word";
   EXPECT_NE(with([](json& j) { j["geomloss_plan"] = 2; }).find("geomloss_plan: expected 1"), std::string::npos);
   EXPECT_NE(with([](json& j) { j["methods"][2]["label"] = "learned sigma"; }).find("methods[2].label: 'learned sigma' is also the label of methods[1]"),
             std::string::npos);

@@ -23,4 +23,15 @@ inline bool is_train_flag(const std::string& name) {
          name == "allow-other-dataset" || name == "quiet";
 }
 
+// Options whose value is a number (the others take a word: loss, norm, backbone, device, ...).
+inline bool is_train_number(const std::string& name) {
+  static const std::vector<std::string> numbers = {
+      "beta", "finetune-iterations", "batch", "lr", "s-lr", "iterations", "epochs", "patience", "min-improvement",
+      "resize", "crop", "threads", "workers", "seed", "points-per-image", "log-every", "checkpoint-every", "cache-mib"};
+  for (const auto& n : numbers) {
+    if (n == name) return true;
+  }
+  return false;
+}
+
 }  // namespace geomloss::trainers

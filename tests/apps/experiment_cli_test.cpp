@@ -1,0 +1,139 @@
+// `geomloss experiment` from the command line: a bad plan is an error naming the file and the
+// field, and an experiment killed in the middle of a training step continues that step with
+// --resume when it is run again instead of training from the start.
+#include <signal.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "geomloss/testing/command.h"
+#include "geomloss/testing/files.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void write_text(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+std::string experiment(const fs::path& plan, const fs::path& out) {
+  return std::string(GEOMLOSS_BINARY) + " experiment --threads 1 --plan " + plan.string() + " --out " + out.string();
+}
+
+TEST(ExperimentCli, BadPlanNamesTheFileAndTheField) {
+  geomloss::testing::TempDir tmp("experiment_cli_bad");
+  const fs::path plan = tmp.path() / "plan.json";
+  write_text(plan, R"({"geomloss_plan": 1, "title": "t", "seeds": [1],
+    "datasets": [{"name": "s", "synth": {"preset": "street", "seed": 1, "train": 8, "test": 4, "width": 64, "height": 48}}],
+    "train": {"batch": 4},
+    "methods": [{"name": "b", "kind": "train", "loss": "beta", "train": {"iterations": "many"}}]})");
+  auto r = geomloss::testing::run_command(experiment(plan, tmp.path() / "out"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr(plan.string()));
+  EXPECT_THAT(r.output, HasSubstr("iterations"));
+  EXPECT_FALSE(fs::exists(tmp.path() / "out" / "runs")) << "nothing runs on a bad plan";
+
+  write_text(plan, "{\"geomloss_plan\": 1, \"seeds\": [1,");
+  r = geomloss::testing::run_command(experiment(plan, tmp.path() / "out"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_THAT(r.output, HasSubstr(plan.string()));
+}
+
+// The training step's iterations, in the order its log wrote them.
+std::vector<int> logged_iterations(const fs::path& run) {
+  std::vector<int> it;
+  std::ifstream in(run / "log.jsonl");
+  for (std::string line; std::getline(in, line);) it.push_back(nlohmann::json::parse(line).at("iteration").get<int>());
+  return it;
+}
+
+TEST(ExperimentCli, KilledTrainingStepResumesWhenRunAgain) {
+  geomloss::testing::TempDir tmp("experiment_cli_resume");
+  const fs::path plan = tmp.path() / "plan.json";
+  const fs::path out = tmp.path() / "out";
+  constexpr int kIterations = 1500;
+  write_text(plan, R"({"geomloss_plan": 1, "title": "resume", "seeds": [1],
+    "datasets": [{"name": "tiny", "synth": {"preset": "street", "seed": 3, "train": 24, "test": 6, "width": 96, "height": 72}}],
+    "train": {"backbone": "compact", "batch": 4, "resize": 40, "crop": 32, "log_every": 10, "checkpoint_every": 25},
+    "methods": [{"name": "mean-pose", "kind": "mean-pose"},
+                {"name": "sigma", "kind": "train", "loss": "sigma", "train": {"iterations": )" +
+                       std::to_string(kIterations) + R"(, "lr": 0.001}}]})");
+  const fs::path run = out / "runs" / "tiny" / "seed-1" / "sigma";
+
+  // Start it in its own process group, wait for the first checkpoint, kill the group (the
+  // runner and its training child) as a power cut would.
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    setpgid(0, 0);
+    const std::string log = (tmp.path() / "first.log").string();
+    execl("/bin/sh", "sh", "-c", (experiment(plan, out) + " > " + log + " 2>&1").c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  setpgid(pid, pid);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+  bool checkpointed = false;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (fs::exists(run / "checkpoints" / "latest.pt") && logged_iterations(run).size() >= 3) {
+      checkpointed = true;
+      break;
+    }
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) break;  // ended on its own: the test fails below
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  kill(-pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  ASSERT_TRUE(checkpointed) << read_text(tmp.path() / "first.log");
+  ASSERT_FALSE(fs::exists(run / "summary.json")) << "the step finished before it was killed";
+  const int killed_at = logged_iterations(run).back();
+  ASSERT_LT(killed_at, kIterations);
+  std::string first_line;
+  std::getline(std::ifstream(run / "log.jsonl") >> std::ws, first_line);
+
+  auto r = geomloss::testing::run_command(experiment(plan, out));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("[cached]")) << "the synthesis and the mean pose are reused";
+  EXPECT_THAT(r.output, HasSubstr("[resuming a killed step]"));
+  EXPECT_THAT(r.output, HasSubstr("--resume"));
+
+  const auto summary = nlohmann::json::parse(read_text(run / "summary.json"));
+  EXPECT_EQ(summary["final"]["iteration"], kIterations);
+  // The resumed run continued from its checkpoint: the log goes on in order, and its first line
+  // is the one the killed process wrote (a fresh start would have measured another speed).
+  const std::vector<int> it = logged_iterations(run);
+  ASSERT_FALSE(it.empty());
+  EXPECT_EQ(it.back(), kIterations);
+  EXPECT_TRUE(std::is_sorted(it.begin(), it.end()) && std::adjacent_find(it.begin(), it.end()) == it.end());
+  std::string first_line_after;
+  std::getline(std::ifstream(run / "log.jsonl") >> std::ws, first_line_after);
+  EXPECT_EQ(first_line_after, first_line) << "training started again from iteration 0";
+  const auto record = nlohmann::json::parse(read_text(out / "experiment.json"));
+  bool resumed = false;
+  for (const auto& step : record["steps"]) resumed = resumed || step["resumed"].get<bool>();
+  EXPECT_TRUE(resumed);
+
+  // A third run reuses everything.
+  r = geomloss::testing::run_command(experiment(plan, out));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, ::testing::Not(HasSubstr("$ geomloss train")));
+}
+
+}  // namespace
