@@ -183,7 +183,7 @@ TEST(SyntheticDatasetWriter, FrameTotalsAreSpreadAndTrajectoriesDoNotDependOnThe
   a.num_points = 200;
   a.frames_per_sequence = 6;
   gs::PresetOptions b = a;
-  b.train_frames = 30;  // 5 training sequences x 6
+  b.train_frames = 36;  // 6 training sequences x 6
   b.test_frames = 7;    // 3 test sequences: 3, 2, 2
   const auto da = gs::make_street(a), db = gs::make_street(b);
   ASSERT_EQ(da.sequences.size(), db.sequences.size());
@@ -201,11 +201,12 @@ TEST(SyntheticDatasetWriter, FrameTotalsAreSpreadAndTrajectoriesDoNotDependOnThe
       }
     }
   }
-  EXPECT_EQ(train, 30);
+  ASSERT_EQ(db.sequences.size(), 9u);
+  EXPECT_EQ(train, 36);
   EXPECT_EQ(test, 7);
-  EXPECT_EQ(db.sequences[5].frames.size(), 3u);
-  EXPECT_EQ(db.sequences[7].frames.size(), 2u);
-  EXPECT_EQ(db.sequences[7].frames.back().index, 36);
+  EXPECT_EQ(db.sequences[6].frames.size(), 3u);
+  EXPECT_EQ(db.sequences[8].frames.size(), 2u);
+  EXPECT_EQ(db.sequences[8].frames.back().index, 42);
 }
 
 TEST(SyntheticDatasetWriter, StreetModelReadsBackWithExactObservations) {

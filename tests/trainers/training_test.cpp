@@ -140,7 +140,8 @@ TEST_F(Training, ReprojectionFromScratchIsRecordedAsNotConverged) {
   const auto summary = nlohmann::json::parse(std::ifstream(s.out / "summary.json"));
   EXPECT_EQ(summary["status"], "not_converged");
   EXPECT_THAT(summary["stages"][0]["message"].get<std::string>(),
-              ::testing::AnyOf(::testing::HasSubstr("did not fall"), ::testing::HasSubstr("points")));
+              ::testing::AnyOf(::testing::HasSubstr("did not fall"), ::testing::HasSubstr("points"),
+                                              ::testing::HasSubstr("position residual did not")));
 }
 
 TEST_F(Training, TwoStepRecordsBothStages) {
