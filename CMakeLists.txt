@@ -20,6 +20,8 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc features2d calib3d)
 find_package(SQLite3 REQUIRED)
+# gzip-compressed SIFT key files (sfm/lowe_keys.h), as Bundler and Dubrovnik 6K ship them.
+find_package(ZLIB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)

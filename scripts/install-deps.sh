@@ -13,6 +13,8 @@ packages=(
   libtorch-dev python3-torch python3-torchvision
   # images, features, SfM peer
   libopencv-dev colmap libsqlite3-dev sqlite3
+  # gzip-compressed SIFT key files (.key.gz)
+  zlib1g-dev
   # command line, formatting, JSON
   libcli11-dev libfmt-dev nlohmann-json3-dev
   # tests and benchmarks

@@ -1,6 +1,6 @@
 # Scene model, camera models and the readers/writers of structure-from-motion formats:
-# COLMAP (text and binary), VisualSFM NVM, Bundler; the statistics of `geomloss inspect`.
-# Plain C++ on Eigen: no OpenCV, no LibTorch.
+# COLMAP (text and binary), VisualSFM NVM, Bundler, Lowe's SIFT key files; the statistics of
+# `geomloss inspect`. Plain C++ on Eigen (and zlib for .key.gz): no OpenCV, no LibTorch.
 geomloss_add_library(sfm STATIC
   SOURCES
     src/errors.cpp
@@ -13,6 +13,8 @@ geomloss_add_library(sfm STATIC
     src/colmap_model.cpp
     src/nvm_io.cpp
     src/bundler_io.cpp
+    src/lowe_keys.cpp
     src/scene_statistics.cpp
     src/open_model.cpp
-  PUBLIC geomloss::core Eigen3::Eigen)
+  PUBLIC geomloss::core Eigen3::Eigen
+  PRIVATE ZLIB::ZLIB)

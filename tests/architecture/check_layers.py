@@ -40,6 +40,7 @@ EXTERNAL = {
     "c10": {"torch", "trainers", "experiments", "apps"},
     "ceres": {"ceres", "torch", "localizer"},
     "sqlite3.h": {"localizer"},
+    "zlib.h": {"sfm"},
     "CLI": {"apps"},
 }
 # Link names of third-party libraries a module may link (substring match on the token).
@@ -48,6 +49,7 @@ EXTERNAL_LINKS = {
     "TORCH_LIBRARIES": {"torch", "trainers"},
     "Ceres::ceres": {"ceres", "localizer"},
     "SQLite::SQLite3": {"localizer"},
+    "ZLIB::ZLIB": {"sfm"},
     "CLI11::CLI11": {"apps"},
 }
 RETIRED = ["sfm_io"]  # module folders that no longer exist

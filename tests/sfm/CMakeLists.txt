@@ -12,6 +12,8 @@ geomloss_add_test(sfm_colmap_realdata_test SOURCES sfm_colmap_realdata_test.cpp 
 # VisualSFM NVM and Bundler readers; their real-file tests skip unless GEOMLOSS_REALDATA is set.
 geomloss_add_test(sfm_nvm_io_test SOURCES nvm_io_test.cpp LIBS ${SFM_TEST_LIBS})
 geomloss_add_test(sfm_bundler_io_test SOURCES bundler_io_test.cpp LIBS ${SFM_TEST_LIBS})
+# Lowe's SIFT key files, plain and gzip-compressed.
+geomloss_add_test(sfm_lowe_keys_test SOURCES lowe_keys_test.cpp LIBS ${SFM_TEST_LIBS})
 
 
 # The streaming statistics of `geomloss inspect` against the Scene path.
