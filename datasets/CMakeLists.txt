@@ -1,5 +1,5 @@
 # The dataset directory and everything that makes one from a model or a distributed dataset:
-# the importers (COLMAP, NVM, Bundler, Cambridge Landmarks, 7-Scenes), per-image visibility
+# the importers (COLMAP, NVM, Bundler, Cambridge Landmarks, 7-Scenes, Dubrovnik 6K), per-image visibility
 # and image decoding. The only module under the trainers that links OpenCV (image files).
 geomloss_add_library(datasets STATIC
   SOURCES
@@ -7,6 +7,7 @@ geomloss_add_library(datasets STATIC
     src/visibility.cpp
     src/cambridge.cpp
     src/seven_scenes.cpp
+    src/dubrovnik.cpp
     src/importers.cpp
     src/image_files.cpp
   PUBLIC geomloss::sfm Eigen3::Eigen

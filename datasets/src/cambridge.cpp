@@ -247,6 +247,7 @@ ImportedScene read_cambridge_scene(const fs::path& folder, const CambridgeOption
   ImportedScene out;
   out.metadata = detail::metric_folder_metadata(SourceFormat::kCambridge, folder, options.images_dir);
   DatasetMetadata& meta = out.metadata;
+  meta.accuracy_threshold = AccuracyThreshold{2, 5};  // the paper's Table 2: "<2m, 5°"
   meta.notes["labels"] =
       "dataset_train.txt / dataset_test.txt: centre and world-to-camera q (w,x,y,z) in the NVM "
       "frame; q kept as written";

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "geomloss/sfm/bundler_io.h"
 #include "geomloss/sfm/colmap_io.h"
 
 namespace geomloss::datasets {
@@ -106,6 +107,7 @@ std::string source_format_name(SourceFormat format) {
     case SourceFormat::kBundler: return "bundler";
     case SourceFormat::kCambridge: return "cambridge";
     case SourceFormat::kSevenScenes: return "7scenes";
+    case SourceFormat::kDubrovnik: return "dubrovnik";
     case SourceFormat::kSynthetic: return "synthetic";
   }
   return "colmap";
@@ -113,7 +115,7 @@ std::string source_format_name(SourceFormat format) {
 
 std::optional<SourceFormat> parse_source_format(const std::string& name) {
   for (SourceFormat f : {SourceFormat::kColmap, SourceFormat::kNvm, SourceFormat::kBundler, SourceFormat::kCambridge,
-                         SourceFormat::kSevenScenes, SourceFormat::kSynthetic}) {
+                         SourceFormat::kSevenScenes, SourceFormat::kDubrovnik, SourceFormat::kSynthetic}) {
     if (source_format_name(f) == name) return f;
   }
   return std::nullopt;
@@ -129,6 +131,13 @@ fs::path Dataset::images_path() const {
   const fs::path images(metadata.images_dir);
   if (images.is_absolute()) return images;
   return dir / images;
+}
+
+fs::path Dataset::keys_path() const {
+  if (metadata.keys_dir.empty()) return {};
+  const fs::path keys(metadata.keys_dir);
+  if (keys.is_absolute()) return keys;
+  return dir / keys;
 }
 
 Eigen::Vector3d Dataset::label_centre(image_t id) const {
@@ -158,19 +167,18 @@ SplitNames split_every_nth(const Scene& scene, std::size_t n) {
 SplitNames split_from_test_list(const Scene& scene, const fs::path& test_list) {
   std::set<std::string> names;
   for (const auto& kv : scene.images) names.insert(kv.second.name);
-  const Lines lines = read_list(test_list);
+  std::ifstream in(test_list, std::ios::binary);
+  if (!in) throw FormatError(test_list.string(), "cannot open the file (missing or unreadable)");
   std::map<std::string, std::uint64_t> test;
-  for (std::size_t i = 0; i < lines.names.size(); ++i) {
-    const std::string& name = lines.names[i];
-    const std::uint64_t line = lines.line_numbers[i];
-    if (names.count(name) == 0) {
-      throw FormatError(test_list.string(), FormatError::Where::kLine, line,
-                        "image '" + name + "' is not in the model");
+  for (const sfm::BundlerListEntry& entry : sfm::read_bundler_list(in, test_list.string())) {
+    if (names.count(entry.name) == 0) {
+      throw FormatError(test_list.string(), FormatError::Where::kLine, entry.line,
+                        "image '" + entry.name + "' is not in the model");
     }
-    const auto [it, inserted] = test.emplace(name, line);
+    const auto [it, inserted] = test.emplace(entry.name, entry.line);
     if (!inserted) {
-      throw FormatError(test_list.string(), FormatError::Where::kLine, line,
-                        "image '" + name + "' is already listed on line " + std::to_string(it->second));
+      throw FormatError(test_list.string(), FormatError::Where::kLine, entry.line,
+                        "image '" + entry.name + "' is already listed on line " + std::to_string(it->second));
     }
   }
   SplitNames split;
@@ -243,6 +251,12 @@ DatasetMetadata write_dataset(const fs::path& dir, const Scene& scene,
     throw std::invalid_argument("write_dataset: units must be 'metres' or 'unknown', not '" +
                                 metadata.units + "'");
   }
+  if (metadata.accuracy_threshold &&
+      !(metadata.accuracy_threshold->position_m > 0 && metadata.accuracy_threshold->rotation_deg > 0 &&
+        std::isfinite(metadata.accuracy_threshold->position_m) &&
+        std::isfinite(metadata.accuracy_threshold->rotation_deg))) {
+    throw std::invalid_argument("write_dataset: the accuracy threshold must be two positive finite numbers");
+  }
   if (!metadata.frame_offset.allFinite()) {
     throw std::invalid_argument("write_dataset: the mean training centre is not finite");
   }
@@ -285,6 +299,11 @@ DatasetMetadata write_dataset(const fs::path& dir, const Scene& scene,
   for (const auto& [reason, count] : metadata.skipped) j["skipped"][reason] = count;
   j["notes"] = ordered_json::object();
   for (const auto& [key, value] : metadata.notes) j["notes"][key] = value;
+  if (metadata.accuracy_threshold) {
+    j["accuracy_threshold"] = {{"position_m", metadata.accuracy_threshold->position_m},
+                               {"rotation_deg", metadata.accuracy_threshold->rotation_deg}};
+  }
+  if (!metadata.keys_dir.empty()) j["keys_dir"] = metadata.keys_dir;
   write_file(meta_path, j.dump(2) + "\n");
   return metadata;
 }
@@ -332,7 +351,7 @@ DatasetMetadata read_dataset_metadata(const fs::path& metadata_json) {
   if (!parsed) {
     fail_key(path, text, {"source_format"},
              "unknown source_format '" + format +
-                 "' (expected colmap, nvm, bundler, cambridge, 7scenes or synthetic)");
+                 "' (expected colmap, nvm, bundler, cambridge, 7scenes, dubrovnik or synthetic)");
   }
   m.source_format = *parsed;
   m.source_path = string_at("source_path");
@@ -390,6 +409,18 @@ DatasetMetadata read_dataset_metadata(const fs::path& metadata_json) {
       m.notes[key] = v.is_string() ? v.get<std::string>() : v.dump();
     }
   }
+  if (const auto t = j.find("accuracy_threshold"); t != j.end()) {
+    auto positive = [&](const char* key) {
+      const auto v = t->is_object() ? t->find(key) : t->end();
+      if (v == t->end() || !v->is_number() || !(v->get<double>() > 0) || !std::isfinite(v->get<double>())) {
+        fail_key(path, text, {"accuracy_threshold"},
+                 std::string("'accuracy_threshold' must be an object with a positive number '") + key + "'");
+      }
+      return v->get<double>();
+    };
+    m.accuracy_threshold = AccuracyThreshold{positive("position_m"), positive("rotation_deg")};
+  }
+  if (j.contains("keys_dir")) m.keys_dir = string_at("keys_dir");
   return m;
 }
 

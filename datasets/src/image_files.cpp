@@ -1,13 +1,16 @@
 #include "geomloss/datasets/image_files.h"
 
 #include <fstream>
+#include <exception>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "geomloss/sfm/errors.h"
+#include "geomloss/util/parallel_for.h"
 
 namespace geomloss::datasets {
 namespace {
@@ -82,6 +85,33 @@ cv::Mat decode_image(const fs::path& path, ImageColour colour, const std::option
                                        image.cols, image.rows, expected->first, expected->second));
   }
   return image;
+}
+
+std::size_t check_image_files(const sfm::Scene& scene, const std::vector<std::string>& names, const fs::path& dir,
+                              int threads) {
+  std::unordered_map<std::string, const sfm::Image*> by_name;
+  for (const auto& [id, image] : scene.images) by_name.emplace(image.name, &image);
+  std::vector<const sfm::Image*> images;
+  for (const std::string& name : names) {
+    const auto it = by_name.find(name);
+    if (it == by_name.end()) throw std::invalid_argument("check_image_files: '" + name + "' is not an image of the scene");
+    images.push_back(it->second);
+  }
+  // Every image is tried, so the problem reported is the first in the caller's order, whatever
+  // the threads do.
+  std::vector<std::exception_ptr> errors(images.size());
+  util::parallel_for(images.size(), threads, [&](std::size_t i) {
+    try {
+      const sfm::Image& image = *images[i];
+      decode_image(dir / image.name, ImageColour::kGray, camera_size(scene.cameras.at(image.camera_id)));
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& e : errors) {
+    if (e) std::rethrow_exception(e);
+  }
+  return images.size();
 }
 
 }  // namespace geomloss::datasets

@@ -11,6 +11,7 @@
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/sfm/errors.h"
 #include "geomloss/sfm/open_model.h"
+#include "geomloss/datasets/image_files.h"
 
 namespace geomloss::datasets {
 namespace {
@@ -165,6 +166,12 @@ ImportedScene import_scene(const ImportOptions& o) {
       imported = read_seven_scenes(o.input, s);
       break;
     }
+    case SourceFormat::kDubrovnik: {
+      DubrovnikOptions d = o.dubrovnik;
+      if (!o.images.empty()) d.images_dir = absolute_string(o.images);
+      imported = read_dubrovnik(o.input, d);
+      break;
+    }
     case SourceFormat::kSynthetic:
       throw std::invalid_argument("synthetic datasets are rendered (geomloss synth), not imported");
   }
@@ -172,6 +179,14 @@ ImportedScene import_scene(const ImportOptions& o) {
   if (imported.split.train.empty()) {
     throw std::runtime_error(fmt::format("{}: no training images ({} images, {} test)", o.input.string(),
                                          imported.scene.images.size(), imported.split.test.size()));
+  }
+  if (!o.images.empty()) {
+    std::vector<std::string> names = imported.split.train;
+    names.insert(names.end(), imported.split.test.begin(), imported.split.test.end());
+    const std::size_t n = check_image_files(imported.scene, names, o.images, o.threads);
+    imported.metadata.notes["images_checked"] = fmt::format(
+        "{} listed images found in {}, each decoded at its camera's size (as stored: EXIF orientation ignored)", n,
+        absolute_string(o.images));
   }
   return imported;
 }

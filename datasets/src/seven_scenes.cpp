@@ -211,6 +211,8 @@ ImportedScene read_seven_scenes(const fs::path& folder, const SevenScenesOptions
   ImportedScene out;
   out.metadata = detail::metric_folder_metadata(SourceFormat::kSevenScenes, folder, options.images_dir);
   DatasetMetadata& meta = out.metadata;
+  // The paper gives none for 7-Scenes; this is its authors' (Shotton et al., CVPR 2013): 5 cm, 5°.
+  meta.accuracy_threshold = AccuracyThreshold{0.05, 5};
 
   auto read_split = [&](const char* file) {
     const fs::path p = folder / file;

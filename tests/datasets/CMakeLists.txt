@@ -13,7 +13,10 @@ geomloss_add_test(datasets_import_cli_test SOURCES import_cli_test.cpp LIBS ${DA
                   LABELS realdata)
 target_compile_definitions(datasets_import_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(datasets_import_cli_test geomloss)
-foreach(t datasets_dataset_test datasets_cambridge_test datasets_sevenscenes_test)
+# Dubrovnik 6K as distributed, on a miniature copy written by the test.
+geomloss_add_test(datasets_dubrovnik_test SOURCES dubrovnik_test.cpp
+                  LIBS ${DATASETS_TEST_LIBS} opencv_core opencv_imgcodecs)
+foreach(t datasets_dataset_test datasets_cambridge_test datasets_sevenscenes_test datasets_dubrovnik_test)
   target_include_directories(${t} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endforeach()
 

@@ -164,6 +164,68 @@ TEST(sfm_dataset, SplitFromTestList) {
   }
 }
 
+TEST(sfm_dataset, SplitFromTestListTakesBundlerLines) {
+  // Dubrovnik 6K's list.query.txt and Bundler's list.txt: "name" or "name 0 focal"; a name
+  // with a blank keeps it when no "<integer> <number>" pair ends the line.
+  TempDir tmp("dataset");
+  const Scene scene = small_scene();
+  write_text(tmp.path() / "t.txt", "d.png 0 1280.00000\nsub dir/c.png\n  b.png 0 7e2  \r\n");
+  const SplitNames split = split_from_test_list(scene, tmp.path() / "t.txt");
+  EXPECT_EQ(split.test, (std::vector<std::string>{"b.png", "d.png", "sub dir/c.png"}));
+  EXPECT_EQ(split.train, (std::vector<std::string>{"a.png"}));
+  // The same name twice, once with its focal: the second line is named.
+  write_text(tmp.path() / "twice.txt", "a.png\na.png 0 500\n");
+  try {
+    split_from_test_list(scene, tmp.path() / "twice.txt");
+    FAIL() << "expected FormatError";
+  } catch (const FormatError& e) {
+    EXPECT_EQ(e.position(), 2u);
+    EXPECT_NE(std::string(e.what()).find("already listed on line 1"), std::string::npos) << e.what();
+  }
+  // A focal that is not a number is part of the name, which the model does not have.
+  write_text(tmp.path() / "bad.txt", "a.png 0 x\n");
+  try {
+    split_from_test_list(scene, tmp.path() / "bad.txt");
+    FAIL() << "expected FormatError";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("'a.png 0 x' is not in the model"), std::string::npos) << e.what();
+  }
+}
+
+TEST(sfm_dataset, AccuracyThresholdAndKeysDirRoundTrip) {
+  TempDir tmp("dataset");
+  DatasetMetadata m = basic_metadata();
+  m.accuracy_threshold = AccuracyThreshold{10, 10};
+  m.keys_dir = "/data/Dubrovnik6K";
+  write_dataset(tmp.path() / "d", small_scene(), {"a.png", "b.png"}, {"d.png"}, m);
+  const Dataset ds = read_dataset(tmp.path() / "d");
+  ASSERT_TRUE(ds.metadata.accuracy_threshold.has_value());
+  EXPECT_EQ(ds.metadata.accuracy_threshold->position_m, 10);
+  EXPECT_EQ(ds.metadata.accuracy_threshold->rotation_deg, 10);
+  EXPECT_EQ(ds.keys_path(), fs::path("/data/Dubrovnik6K"));
+  // Without them: none, and no key in the file.
+  write_dataset(tmp.path() / "e", small_scene(), {"a.png"}, {}, basic_metadata());
+  const Dataset e = read_dataset(tmp.path() / "e");
+  EXPECT_FALSE(e.metadata.accuracy_threshold.has_value());
+  EXPECT_TRUE(e.keys_path().empty());
+  EXPECT_EQ(read_text(tmp.path() / "e" / "metadata.json").find("accuracy_threshold"), std::string::npos);
+  // A threshold that is not two positive numbers is refused on both sides.
+  m.accuracy_threshold = AccuracyThreshold{0, 5};
+  EXPECT_THROW(write_dataset(tmp.path() / "f", small_scene(), {"a.png"}, {}, m), std::invalid_argument);
+  std::string text = read_text(tmp.path() / "d" / "metadata.json");
+  text.replace(text.find("\"rotation_deg\": 10"), 18, "\"rotation_deg\": -1");
+  write_text(tmp.path() / "d" / "metadata.json", text);
+  try {
+    read_dataset(tmp.path() / "d");
+    FAIL() << "expected FormatError";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("'accuracy_threshold' must be an object with a positive number "
+                                         "'rotation_deg'"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(sfm_dataset, WriterRejectsBadSplits) {
   TempDir tmp("dataset");
   const Scene scene = small_scene();

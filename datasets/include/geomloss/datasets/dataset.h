@@ -2,7 +2,9 @@
 // structure-based baseline read (docs/formats.md, "Dataset directory"):
 //
 //   DIR/metadata.json   {"geomloss_dataset": 1, "source_format", "source_path", "images_dir",
-//                        "frame_offset": [ox, oy, oz], "units", "counts", "skipped", "notes"}
+//                        "frame_offset": [ox, oy, oz], "units", "counts", "skipped", "notes",
+//                        optional "accuracy_threshold": {"position_m", "rotation_deg"},
+//                        optional "keys_dir"}
 //   DIR/model/          COLMAP binary model (cameras.bin, images.bin, points3D.bin) in the
 //                       ORIGINAL frame of the source
 //   DIR/train.txt       image names (exactly as in the model), one per line
@@ -40,11 +42,19 @@ struct DatasetCounts {
 };
 
 // What a dataset was imported from; metadata.json names it "colmap", "nvm", "bundler",
-// "cambridge", "7scenes" or "synthetic".
-enum class SourceFormat { kColmap, kNvm, kBundler, kCambridge, kSevenScenes, kSynthetic };
+// "cambridge", "7scenes", "dubrovnik" or "synthetic".
+enum class SourceFormat { kColmap, kNvm, kBundler, kCambridge, kSevenScenes, kDubrovnik, kSynthetic };
 std::string source_format_name(SourceFormat format);
 // std::nullopt for any other name.
 std::optional<SourceFormat> parse_source_format(const std::string& name);
+
+// The accuracy threshold a dataset is benchmarked at: an image is within it when its position
+// error is below position_m AND its rotation error below rotation_deg (strict "<", as the
+// paper's Table 2 writes "<2m, 5°"). Importers set the paper's (docs/evaluation.md).
+struct AccuracyThreshold {
+  double position_m = 0;
+  double rotation_deg = 0;
+};
 
 struct DatasetMetadata {
   SourceFormat source_format = SourceFormat::kColmap;
@@ -62,6 +72,13 @@ struct DatasetMetadata {
   // Format-specific notes (split rule, intrinsics assumptions, ...). In metadata.json an
   // object; a value that is not a JSON string reads back as its JSON text.
   std::map<std::string, std::string> notes;
+  // The dataset's own accuracy threshold (Cambridge 2 m / 5 deg, Dubrovnik 10 m / 10 deg);
+  // std::nullopt where the source has none (COLMAP, NVM, Bundler models).
+  std::optional<AccuracyThreshold> accuracy_threshold;
+  // Where Lowe SIFT key files of the images are (sfm/lowe_keys.h: an image NAME's keys are
+  // keys_dir/NAME with its extension replaced by .key.gz or .key); relative to DIR or
+  // absolute; empty when the dataset has none. Dubrovnik 6K ships them instead of photos.
+  std::string keys_dir;
 };
 
 struct Dataset {
@@ -73,6 +90,8 @@ struct Dataset {
 
   // images_dir resolved against dir (unchanged when absolute).
   std::filesystem::path images_path() const;
+  // keys_dir resolved the same way; empty when the dataset has no key files.
+  std::filesystem::path keys_path() const;
   // The label-frame centre of an image: centre - frame_offset.
   Eigen::Vector3d label_centre(sfm::image_t id) const;
 };
@@ -101,9 +120,10 @@ struct ImportedScene {
 // train. Both lists are in name order.
 SplitNames split_every_nth(const sfm::Scene& scene, std::size_t n);
 
-// A split given by a list of test names (one per line, as read_dataset reads lists); every
-// other image is train (both lists in name order). FormatError naming the file and line for
-// a name not in the scene or listed twice.
+// A split given by a list of test names; every other image is train (both lists in name
+// order). A line is "name" or "name 0 focal" (Bundler's and Dubrovnik 6K's list format: the
+// name is the line without a trailing "<integer> <number>" pair); blank lines are skipped.
+// FormatError naming the file and line for a name not in the scene or listed twice.
 SplitNames split_from_test_list(const sfm::Scene& scene, const std::filesystem::path& test_list);
 
 // The mean of the centres of the given images. std::invalid_argument when empty or when an

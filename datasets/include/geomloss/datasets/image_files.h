@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <optional>
 #include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -46,5 +47,13 @@ inline std::optional<ImageSize> known_size(std::uint64_t width, std::uint64_t he
 inline std::optional<ImageSize> camera_size(const sfm::Camera& camera) {
   return known_size(camera.width, camera.height);
 }
+
+// Decodes every named image of the scene under `dir` (decode_image: as stored, at its camera's
+// size where the camera knows it) on `threads` threads (<= 0: all cores) and returns how many
+// it decoded: all of them, or the first problem in name order is thrown (sfm::FormatError naming
+// the file: missing, truncated, corrupt, or of another size than its camera).
+// std::invalid_argument for a name that is not an image of the scene.
+std::size_t check_image_files(const sfm::Scene& scene, const std::vector<std::string>& names,
+                              const std::filesystem::path& dir, int threads = 0);
 
 }  // namespace geomloss::datasets

@@ -1,6 +1,7 @@
 // Every way a dataset directory is made from someone else's files (docs/formats.md): a
-// COLMAP model, a VisualSFM NVM file, a Bundler bundle.out, a Cambridge Landmarks scene folder
-// or a 7-Scenes scene folder, read into an ImportedScene that write_dataset writes.
+// COLMAP model, a VisualSFM NVM file, a Bundler bundle.out, a Cambridge Landmarks scene folder,
+// a 7-Scenes scene folder or the Dubrovnik 6K distribution, read into an ImportedScene that
+// write_dataset writes.
 #pragma once
 
 #include <cstddef>
@@ -8,6 +9,7 @@
 
 #include "geomloss/datasets/cambridge.h"
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/datasets/dubrovnik.h"
 #include "geomloss/datasets/seven_scenes.h"
 #include "geomloss/sfm/nvm_io.h"
 
@@ -26,9 +28,13 @@ struct ImportOptions {
   std::size_t nvm_model = 0;
   CambridgeOptions cambridge;
   SevenScenesOptions seven_scenes;
+  DubrovnikOptions dubrovnik;
+  int threads = 0;  // decoding the images of `images` (<= 0: all cores)
 };
 
-// Reads the source, splits it and fills the metadata it knows (source_path absolute).
+// Reads the source, splits it and fills the metadata it knows (source_path absolute). With
+// `images` given, every image of both splits must exist there and decode at its camera's size
+// (check_image_files); metadata.notes["images_checked"] says how many did.
 // FormatError naming the file for bad input; std::runtime_error when no image is left to
 // train on.
 ImportedScene import_scene(const ImportOptions& options);
