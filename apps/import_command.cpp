@@ -1,4 +1,4 @@
-// `geomloss import --format colmap|nvm|bundler|cambridge|7scenes --input PATH --out DIR`:
+// `geomloss import --format colmap|nvm|bundler|cambridge|7scenes|dubrovnik --input PATH --out DIR`:
 // reads a model or a dataset folder and writes the canonical dataset directory
 // (docs/formats.md, "Dataset directory"). The importers, the split rules and the writer live
 // in datasets/; this file maps options onto them and prints the summary.
@@ -27,6 +27,7 @@ struct ImportCliOptions {
   std::size_t nvm_model = 0;
   datasets::CambridgeOptions cambridge;
   datasets::SevenScenesOptions seven;
+  bool no_keys = false;
 
   datasets::ImportOptions import_options() const {
     datasets::ImportOptions i;
@@ -41,6 +42,9 @@ struct ImportCliOptions {
     i.nvm_model = nvm_model;
     i.cambridge = cambridge;
     i.seven_scenes = seven;
+    i.dubrovnik.use_keys = !no_keys;
+    i.dubrovnik.threads = seven.num_threads;
+    i.threads = seven.num_threads;
     return i;
   }
 };
@@ -61,6 +65,11 @@ void run_import(const ImportCliOptions& o) {
                            m.frame_offset.x(), m.frame_offset.y(), m.frame_offset.z(), m.units);
   std::cout << fmt::format("  images: {}\n", m.images_dir);
   for (const auto& [key, value] : m.notes) std::cout << fmt::format("  {}: {}\n", key, value);
+  if (m.accuracy_threshold) {
+    std::cout << fmt::format("  accuracy threshold: < {:g} m and < {:g} deg\n", m.accuracy_threshold->position_m,
+                             m.accuracy_threshold->rotation_deg);
+  }
+  if (!m.keys_dir.empty()) std::cout << fmt::format("  key files: {}\n", m.keys_dir);
   if (m.skipped.empty()) {
     std::cout << "  skipped: nothing\n";
   } else {
@@ -81,14 +90,17 @@ void add_import_command(CLI::App& app) {
   auto o = std::make_shared<ImportCliOptions>();
   CLI::App* cmd = app.add_subcommand(
       "import", "Import a model or dataset into a geomloss dataset directory (docs/formats.md)");
-  cmd->add_option("--format", o->format, "colmap, nvm, bundler, cambridge or 7scenes")
+  cmd->add_option("--format", o->format, "colmap, nvm, bundler, cambridge, 7scenes or dubrovnik")
       ->required()
-      ->check(CLI::IsMember({"colmap", "nvm", "bundler", "cambridge", "7scenes"}));
+      ->check(CLI::IsMember({"colmap", "nvm", "bundler", "cambridge", "7scenes", "dubrovnik"}));
   cmd->add_option("--input", o->input,
-                  "COLMAP model folder, .nvm file, bundle.out, Cambridge scene folder or 7-Scenes scene folder")
+                  "COLMAP model folder, .nvm file, bundle.out, Cambridge scene folder, 7-Scenes scene folder or the "
+                  "Dubrovnik6K folder")
       ->required();
   cmd->add_option("--out", o->out, "Dataset directory to write")->required();
-  cmd->add_option("--images", o->images, "Images folder recorded in metadata.json (default: the source's)");
+  cmd->add_option("--images", o->images,
+                  "Images folder recorded in metadata.json (default: the source's); every listed image must be "
+                  "there and decode at its camera's size");
   cmd->add_option("--list", o->list, "bundler: list.txt (default: list.txt beside bundle.out)");
   cmd->add_option("--test-list", o->test_list,
                   "colmap/nvm/bundler: file of test image names (the rest train)");
@@ -139,7 +151,11 @@ void add_import_command(CLI::App& app) {
   cmd->add_option("--seed", o->seven.seed, "7scenes: seed of the observation subsampling")
       ->capture_default_str();
   cmd->add_flag("!--no-colour", o->seven.colour, "7scenes: do not read colour images for point colours");
-  cmd->add_option("--threads", o->seven.num_threads, "7scenes: threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--threads", o->seven.num_threads,
+                  "Threads for 7scenes geometry, dubrovnik key files and the --images check (0: all cores)")
+      ->capture_default_str();
+  // Dubrovnik 6K
+  cmd->add_flag("--no-keys", o->no_keys, "dubrovnik: ignore the db/ and query/ key files");
   cmd->callback([o] { run_import(*o); });
 }
 

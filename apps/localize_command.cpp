@@ -98,8 +98,9 @@ void add_localize_command(CLI::App& app) {
       ->required();
   cmd->add_option("--map", o->map,
                   "Map descriptors: database (COLMAP database.db), keypoints (SIFT at the observations), "
-                  "triangulate (SIFT matched between training images, triangulated with their poses), or auto")
-      ->check(CLI::IsMember({"auto", "database", "keypoints", "triangulate"}))
+                  "triangulate (SIFT matched between training images, triangulated with their poses), keys (the "
+                  "dataset's Lowe key files, queries too: Dubrovnik 6K without photos), or auto")
+      ->check(CLI::IsMember({"auto", "database", "keypoints", "triangulate", "keys"}))
       ->capture_default_str();
   cmd->add_option("--database", o->database, "COLMAP database.db of the dataset's model (keypoints, descriptors)");
   cmd->add_option("--max-correspondences", o->max_correspondences, "Stop the 2D-3D search at this many")

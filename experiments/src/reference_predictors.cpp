@@ -2,10 +2,14 @@
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 
 #include <Eigen/Core>
 #include <fmt/format.h>
+
+#include "geomloss/sfm/errors.h"
+#include "geomloss/sfm/lowe_keys.h"
 
 namespace geomloss::experiments {
 
@@ -47,10 +51,12 @@ evaluation::EvalInfo mean_pose_info(const datasets::Dataset& dataset, const std:
 }
 
 MapSource parse_map_source(const std::string& name) {
-  for (MapSource s : {MapSource::kAuto, MapSource::kDatabase, MapSource::kKeypoints, MapSource::kTriangulate}) {
+  for (MapSource s :
+       {MapSource::kAuto, MapSource::kDatabase, MapSource::kKeypoints, MapSource::kTriangulate, MapSource::kKeys}) {
     if (map_source_name(s) == name) return s;
   }
-  throw std::invalid_argument("unknown map source '" + name + "' (expected auto, database, keypoints or triangulate)");
+  throw std::invalid_argument("unknown map source '" + name +
+                              "' (expected auto, database, keypoints, triangulate or keys)");
 }
 
 std::string map_source_name(MapSource source) {
@@ -59,13 +65,23 @@ std::string map_source_name(MapSource source) {
     case MapSource::kDatabase: return "database";
     case MapSource::kKeypoints: return "keypoints";
     case MapSource::kTriangulate: return "triangulate";
+    case MapSource::kKeys: return "keys";
   }
   return "auto";
 }
 
-MapSource resolve_map_source(const BaselineOptions& options, const datasets::Dataset& dataset) {
+MapSource resolve_map_source(const BaselineOptions& options, const datasets::Dataset& dataset,
+                             const std::string& split) {
   if (options.map != MapSource::kAuto) return options.map;
   if (!options.database.empty()) return MapSource::kDatabase;
+  if (!dataset.keys_path().empty()) {
+    const std::filesystem::path images = dataset.images_path();
+    for (const std::vector<sfm::image_t>* ids : {&dataset.train, &split_images(dataset, split)}) {
+      for (sfm::image_t id : *ids) {
+        if (!std::filesystem::is_regular_file(images / dataset.scene.images.at(id).name)) return MapSource::kKeys;
+      }
+    }
+  }
   return dataset.metadata.source_format == datasets::SourceFormat::kSynthetic ? MapSource::kTriangulate
                                                                               : MapSource::kKeypoints;
 }
@@ -79,6 +95,12 @@ gl::Map build_map(const BaselineOptions& o, const datasets::Dataset& dataset, Ma
     case MapSource::kDatabase:
       if (o.database.empty()) throw std::invalid_argument("--map database needs --database PATH");
       return gl::map_from_database(dataset.scene, dataset.train, o.database);
+    case MapSource::kKeys:
+      if (dataset.keys_path().empty()) {
+        throw std::invalid_argument(dataset.dir.string() + ": --map keys needs a dataset with key files (metadata "
+                                    "keys_dir; geomloss import --format dubrovnik records them)");
+      }
+      return gl::map_from_key_files(dataset.scene, dataset.train, dataset.keys_path());
     case MapSource::kKeypoints: {
       gl::KeypointMapOptions k;
       k.sift = o.localizer.sift;
@@ -99,7 +121,7 @@ BaselineRun run_baseline(const datasets::Dataset& dataset, const std::string& sp
                          const BaselineOptions& o, const BaselineHooks& hooks) {
   const std::vector<sfm::image_t>& ids = split_images(dataset, split);
   if (ids.empty()) throw std::runtime_error(dataset.dir.string() + ": the " + split + " split is empty");
-  const MapSource source = resolve_map_source(o, dataset);
+  const MapSource source = resolve_map_source(o, dataset, split);
   const std::string source_name = map_source_name(source);
   auto note = [&](const std::string& m) {
     if (hooks.message) hooks.message(m);
@@ -123,8 +145,23 @@ BaselineRun run_baseline(const datasets::Dataset& dataset, const std::string& sp
   const gl::Localizer localizer(index, o.localizer);
   for (sfm::image_t id : ids) {
     const sfm::Image& image = dataset.scene.images.at(id);
-    const gl::Localization r =
-        localizer.localize_file(dataset.images_path() / image.name, dataset.scene.cameras.at(image.camera_id));
+    const sfm::Camera& camera = dataset.scene.cameras.at(image.camera_id);
+    gl::Localization r;
+    if (source == MapSource::kKeys) {
+      const std::optional<std::filesystem::path> keys = sfm::find_lowe_key_file(dataset.keys_path(), image.name);
+      if (!keys) {
+        throw sfm::FormatError((dataset.keys_path() / image.name).replace_extension(".key.gz").string(),
+                               "no such key file (or .key) for query image '" + image.name + "'");
+      }
+      const sfm::PinholeIntrinsics K = sfm::pinhole_intrinsics(camera);
+      if (K.cx == 0 && K.cy == 0) {
+        throw std::runtime_error(image.name + ": the camera's principal point is unknown (0, 0): import with the key "
+                                 "files present (they give it) or with --images");
+      }
+      r = localizer.localize_key_file(*keys, camera);
+    } else {
+      r = localizer.localize_file(dataset.images_path() / image.name, camera);
+    }
     evaluation::Prediction p;
     p.image = image.name;
     p.localized = r.localized;
@@ -150,6 +187,8 @@ BaselineRun run_baseline(const datasets::Dataset& dataset, const std::string& sp
   run.settings = {
       {"map", source_name},
       {"database", o.database.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.database)},
+      {"query_features", source == MapSource::kKeys ? "key files (every key)" : "SIFT on the photos"},
+      {"keys_dir", source == MapSource::kKeys ? nlohmann::json(dataset.keys_path().string()) : nlohmann::json(nullptr)},
       {"map_points", map_points},
       {"map_descriptors", map_descriptors},
       {"map_counts", map_counts},

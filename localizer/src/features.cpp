@@ -45,6 +45,37 @@ ImageFeatures detect_sift(const cv::Mat& gray, const SiftOptions& options) {
   return out;
 }
 
+ImageFeatures features_from_keys(const sfm::LoweKeyFile& keys) {
+  if (keys.descriptor_length != static_cast<std::size_t>(kDescriptorSize) ||
+      keys.descriptors.size() != keys.keys.size() * keys.descriptor_length) {
+    throw std::invalid_argument("features_from_keys: expected " + std::to_string(kDescriptorSize) +
+                                "-value SIFT descriptors for every key, got length " +
+                                std::to_string(keys.descriptor_length));
+  }
+  ImageFeatures out;
+  out.pixels.reserve(keys.keys.size());
+  for (const sfm::LoweKey& k : keys.keys) out.pixels.push_back(k.pixel());
+  cv::Mat raw(static_cast<int>(keys.keys.size()), kDescriptorSize, CV_32F);
+  for (int r = 0; r < raw.rows; ++r) {
+    float* row = raw.ptr<float>(r);
+    for (int c = 0; c < kDescriptorSize; ++c) {
+      row[c] = keys.descriptors[static_cast<std::size_t>(r) * kDescriptorSize + static_cast<std::size_t>(c)];
+    }
+  }
+  out.descriptors = raw.rows == 0 ? cv::Mat(0, kDescriptorSize, CV_32F) : to_colmap_root_sift(raw);
+  return out;
+}
+
+ImageFeatures load_key_features(const std::filesystem::path& key_file) {
+  const sfm::LoweKeyFile keys = sfm::read_lowe_keys(key_file);
+  if (keys.descriptor_length != static_cast<std::size_t>(kDescriptorSize)) {
+    throw sfm::FormatError(key_file.string(), sfm::FormatError::Where::kLine, 1,
+                           "descriptors of " + std::to_string(keys.descriptor_length) + " values; the baseline needs " +
+                               "SIFT's " + std::to_string(kDescriptorSize));
+  }
+  return features_from_keys(keys);
+}
+
 cv::Mat load_gray(const std::filesystem::path& path, const sfm::Camera& camera) {
   return datasets::decode_image(path, datasets::ImageColour::kGray, datasets::camera_size(camera));
 }

@@ -41,6 +41,24 @@ Localization Localizer::localize_file(const std::filesystem::path& image,
   return result;
 }
 
+Localization Localizer::localize_key_file(const std::filesystem::path& key_file,
+                                          const sfm::Camera& camera) const {
+  const auto start = Clock::now();
+  Localization result;
+  const ImageFeatures features = load_key_features(key_file);
+  result.times.features_ms = ms_since(start);
+  result = localize_features(features, camera, result);
+  result.times.total_ms = ms_since(start);
+  return result;
+}
+
+Localization Localizer::localize_features(const ImageFeatures& features, const sfm::Camera& camera) const {
+  const auto start = Clock::now();
+  Localization result = localize_features(features, camera, Localization());
+  result.times.total_ms = ms_since(start);
+  return result;
+}
+
 Localization Localizer::localize_features(const ImageFeatures& features,
                                           const sfm::Camera& camera, Localization result) const {
   auto stage = Clock::now();
@@ -88,14 +106,23 @@ Localization Localizer::localize_features(const ImageFeatures& features,
     point_used[c.point] = true;
     correspondence_point.push_back(c.point);
   }
+  // The image's extent for the guided search: the camera's size, or where it is unknown (keys
+  // without photos) the keys' extent.
+  double width = static_cast<double>(camera.width), height = static_cast<double>(camera.height);
+  if (camera.width == 0 || camera.height == 0) {
+    width = height = 0;
+    for (const Eigen::Vector2d& px : features.pixels) {
+      width = std::max(width, px.x() + 0.5);
+      height = std::max(height, px.y() + 0.5);
+    }
+  }
   auto add_guided = [&](const Eigen::Vector3d& c, const std::array<double, 4>& qq,
                         const std::vector<std::size_t>& inlier_ids) {
     const auto t = Clock::now();
     std::vector<std::size_t> seeds;
     for (std::size_t i : inlier_ids) seeds.push_back(correspondence_point[i]);
     for (const GuidedMatch& g :
-         guided_matches(index_.map, pinhole, features.descriptors, K, static_cast<double>(camera.width),
-                        static_cast<double>(camera.height), c, qq, seeds, options_.guided)) {
+         guided_matches(index_.map, pinhole, features.descriptors, K, width, height, c, qq, seeds, options_.guided)) {
       if (feature_used[g.feature] || point_used[g.point]) continue;
       feature_used[g.feature] = point_used[g.point] = true;
       pixels.push_back(pinhole[g.feature]);

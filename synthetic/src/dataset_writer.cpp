@@ -144,6 +144,7 @@ datasets::ImportedScene make_sfm_scene(const SyntheticDataset& ds, const Camera&
   m.source_path = "synthetic:" + ds.name;
   m.images_dir = "images";
   m.units = "metres";
+  if (ds.threshold_m > 0 && ds.threshold_deg > 0) m.accuracy_threshold = datasets::AccuracyThreshold{ds.threshold_m, ds.threshold_deg};
   if (dropped != 0) m.skipped["point never observed"] = dropped;
   const double hfov = 2 * std::atan(0.5 * camera.width / camera.fx) * 180 / kPi;
   m.notes["camera"] = "PINHOLE " + std::to_string(camera.width) + " x " + std::to_string(camera.height) +

@@ -654,6 +654,8 @@ SyntheticDataset make_room(const PresetOptions& o) {
 
   SyntheticDataset ds;
   ds.name = "room";
+  ds.threshold_m = 0.5;
+  ds.threshold_deg = 10;
   ds.camera = Camera::with_hfov(160, 120, 60);
   ds.scene = b.build(o.threads);
   PointSamplingOptions po;

@@ -689,6 +689,8 @@ SyntheticDataset make_street(const PresetOptions& o) {
 
   SyntheticDataset ds;
   ds.name = "street";
+  ds.threshold_m = 5;
+  ds.threshold_deg = 10;
   ds.camera = Camera::with_hfov(160, 120, 60);
   ds.scene = b.build(o.threads);
   PointSamplingOptions po;

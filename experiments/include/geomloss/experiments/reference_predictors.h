@@ -24,9 +24,10 @@ std::vector<evaluation::Prediction> mean_pose_predictions(const datasets::Datase
 evaluation::EvalInfo mean_pose_info(const datasets::Dataset& dataset, const std::string& scene,
                                     const std::string& split);
 
-// Where the baseline's map descriptors come from (localizer/map_builders.h).
-enum class MapSource { kAuto, kDatabase, kKeypoints, kTriangulate };
-MapSource parse_map_source(const std::string& name);  // auto, database, keypoints, triangulate
+// Where the baseline's map descriptors come from (localizer/map_builders.h). kKeys takes the
+// queries' features from key files too (as Active Search is evaluated on Dubrovnik 6K).
+enum class MapSource { kAuto, kDatabase, kKeypoints, kTriangulate, kKeys };
+MapSource parse_map_source(const std::string& name);  // auto, database, keypoints, triangulate, keys
 std::string map_source_name(MapSource source);
 
 struct BaselineOptions {
@@ -36,10 +37,13 @@ struct BaselineOptions {
   int threads = 0;                      // the map's SIFT (<= 0: all cores)
 };
 
-// kAuto resolved for a dataset: COLMAP's descriptors when a database is given; triangulated
-// points for synthetic datasets (their points are surface samples, not image features);
-// otherwise the SfM observations, which are feature positions, take the SIFT found there.
-MapSource resolve_map_source(const BaselineOptions& options, const datasets::Dataset& dataset);
+// kAuto resolved for a dataset: COLMAP's descriptors when a database is given; the key files
+// when the dataset has them (metadata keys_dir) and a photo of the training or the localised
+// images is missing; triangulated points for synthetic datasets (their points are surface
+// samples, not image features); otherwise the SfM observations, which are feature positions,
+// take the SIFT found there.
+MapSource resolve_map_source(const BaselineOptions& options, const datasets::Dataset& dataset,
+                             const std::string& split = "test");
 
 // Hooks for progress and notes while the baseline runs (all optional).
 struct BaselineHooks {

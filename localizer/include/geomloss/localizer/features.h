@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "geomloss/sfm/lowe_keys.h"
 #include "geomloss/sfm/scene.h"
 
 namespace geomloss::localizer {
@@ -76,6 +77,14 @@ ImageFeatures detect_sift(const cv::Mat& gray, const SiftOptions& options = {});
 // FeatureDescriptorsToUnsignedByte): L1-normalise, square-root each element, scale by 512,
 // round, clamp to 255. Input: CV_32F rows of raw SIFT (OpenCV's); output CV_32F.
 cv::Mat to_colmap_root_sift(const cv::Mat& sift);
+
+// The keys of a Lowe key file (sfm/lowe_keys.h) as the baseline's features: each key at its
+// scene-model pixel (col + 0.5, row + 0.5), its descriptor (Lowe's integers, raw SIFT as OpenCV
+// computes it) normalised by to_colmap_root_sift, so keys and photos' SIFT compare alike.
+// std::invalid_argument unless the file has 128-value descriptors.
+ImageFeatures features_from_keys(const sfm::LoweKeyFile& keys);
+// read_lowe_keys + features_from_keys; sfm::FormatError naming the file.
+ImageFeatures load_key_features(const std::filesystem::path& key_file);
 
 // The image of `camera` as 8-bit grey, read as stored (datasets/image_files.h). sfm::FormatError
 // naming the file when it cannot be read or decoded, is truncated, or is not the camera's size.

@@ -65,6 +65,12 @@ class Localizer {
   // Reads the image (load_gray: as stored, at the camera's size; its time counts as features).
   // Throws sfm::FormatError naming the file on an unreadable, truncated or wrongly sized image.
   Localization localize_file(const std::filesystem::path& image, const sfm::Camera& camera) const;
+  // The query's features read from a Lowe key file instead of detected in a photo (Dubrovnik
+  // 6K ships keys, not photos); reading them counts as features time. When the camera's size
+  // is unknown (0), the keys' extent bounds the image for pose-guided matching.
+  Localization localize_key_file(const std::filesystem::path& key_file, const sfm::Camera& camera) const;
+  // Given features (pixels in the scene model's convention, descriptors as detect_sift's).
+  Localization localize_features(const ImageFeatures& features, const sfm::Camera& camera) const;
 
  private:
   Localization localize_features(const ImageFeatures& features, const sfm::Camera& camera,

@@ -1,7 +1,9 @@
-// Three ways to give the scene's 3-D points SIFT descriptors from the TRAINING images
+// Four ways to give the scene's 3-D points SIFT descriptors from the TRAINING images
 // (docs/localizer.md says when each applies):
 //   map_from_database      the model came from COLMAP: each observation's point2D index is the
 //                          index of its keypoint in database.db, whose descriptor it takes.
+//   map_from_key_files     the same with Lowe key files (Dubrovnik 6K as distributed: the
+//                          importer lays each image's observations out one per key).
 //   map_from_keypoints     the model came from another SfM tool whose observations are feature
 //                          positions: SIFT is detected in each training image and every
 //                          observation takes the descriptors of the keypoints within a radius.
@@ -28,6 +30,12 @@ using ImagePathFn = std::function<std::filesystem::path(const sfm::Image&)>;
 // keypoints disagree with the model's observations (the database belongs to another model).
 Map map_from_database(const sfm::Scene& scene, const std::vector<sfm::image_t>& train,
                       const std::filesystem::path& database);
+
+// The key file of image NAME is sfm::find_lowe_key_file(keys_dir, NAME). Throws
+// sfm::FormatError naming a missing or bad key file, std::runtime_error when an image's key
+// count or positions disagree with its observations (the keys belong to another model).
+Map map_from_key_files(const sfm::Scene& scene, const std::vector<sfm::image_t>& train,
+                       const std::filesystem::path& keys_dir);
 
 struct KeypointMapOptions {
   SiftOptions sift;

@@ -55,6 +55,9 @@ struct SyntheticDataset {
   std::vector<ScenePoint> points;
   std::vector<Sequence> sequences;  // training first, then test
   Camera camera;                    // 160 x 120, 60 degrees horizontal field of view
+  // The accuracy threshold its dataset records (docs/evaluation.md): the street like Cambridge
+  // at city scale, 5 m / 10 deg; the room like a 7-Scenes room, 0.5 m / 10 deg.
+  double threshold_m = 0, threshold_deg = 0;
 };
 
 SyntheticDataset make_street(const PresetOptions& options = {});
