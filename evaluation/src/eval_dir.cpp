@@ -312,9 +312,19 @@ void write_eval_dir(const fs::path& eval_dir, const datasets::Dataset& dataset,
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument(std::string("write_eval_dir: ") + e.what());
   }
-  EvalSummary summary = summarize(results);  // also checks the poses are finite
+  // The default thresholds and the dataset's own (docs/evaluation.md).
+  std::vector<Threshold> thresholds = default_thresholds();
+  const std::optional<Threshold>& own = dataset.metadata.accuracy_threshold;
+  if (own && std::none_of(thresholds.begin(), thresholds.end(), [&](const Threshold& t) {
+        return t.position_m == own->position_m && t.rotation_deg == own->rotation_deg;
+      })) {
+    thresholds.push_back(*own);
+  }
+  EvalSummary summary = summarize(results, thresholds);  // also checks the poses are finite
   summary.images_per_s = images_per_s;
   nlohmann::json summary_json = summary_to_json(summary);
+  summary_json["accuracy_threshold"] =
+      own ? nlohmann::json{{"position_m", own->position_m}, {"rotation_deg", own->rotation_deg}} : nlohmann::json(nullptr);
   for (const auto& [key, value] : info_json.items()) summary_json[key] = value;
   const std::vector<std::string> extras = extra_column_names(results);
 

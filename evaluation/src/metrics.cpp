@@ -85,7 +85,7 @@ EvalSummary summarize(const std::vector<PoseResult>& results,
   for (const Threshold& t : thresholds) {
     std::size_t within = 0;
     for (std::size_t i = 0; i < position.size(); ++i) {
-      if (position[i] <= t.position_m && rotation[i] <= t.rotation_deg) ++within;
+      if (position[i] < t.position_m && rotation[i] < t.rotation_deg) ++within;  // strict, as the paper
     }
     s.accuracy.emplace_back(t, static_cast<double>(within) / static_cast<double>(s.count));
   }

@@ -74,6 +74,20 @@ std::string latex_escape(const std::string& text) {
   return out;
 }
 
+std::string latex_text(const std::string& text) {
+  static const std::pair<const char*, const char*> symbols[] = {
+      {"σ", "$\\sigma$"}, {"β", "$\\beta$"}, {"²", "$^2$"}, {"³", "$^3$"}, {"°", "$^\\circ$"},
+      {"↦", "$\\mapsto$"}, {"×", "$\\times$"}, {"ç", "\\c{c}"}};
+  std::string out = latex_escape(text);
+  for (const auto& [utf8, latex] : symbols) {
+    for (std::size_t at = out.find(utf8); at != std::string::npos; at = out.find(utf8, at)) {
+      out.replace(at, std::string(utf8).size(), latex);
+      at += std::string(latex).size();
+    }
+  }
+  return out;
+}
+
 std::string to_markdown(const Table& table) {
   check_spans(table);
   std::string out = "### " + table.title + "\n\n";

@@ -158,12 +158,8 @@ void append_paper(std::vector<TableCell>& row, const PaperResults& paper, const 
 }
 
 std::string paper_note(const PaperResults& paper, const std::string& tables) {
-  std::string note = "Columns marked \"reported in the paper\" hold the numbers published in " +
-                     paper.paper + ", " + tables + "; \"--\" where the data file has none.";
-  if (paper.entries.empty()) {
-    note += " The data file holds no numbers yet (see its status).";
-  }
-  return note;
+  return "Columns marked \"reported in the paper\" hold the numbers published in " + paper.paper + ", " + tables +
+         "; \"--\" where the paper gives none.";
 }
 
 // "x m, q°" for the scenes table; "inf" for infinite medians.
@@ -212,20 +208,28 @@ TableRun load_table_run(const std::filesystem::path& eval_dir) {
     }
     run.beta = beta->get<double>();
   }
+  if (const auto t = record.summary.find("accuracy_threshold"); t != record.summary.end() && !t->is_null()) {
+    if (!t->is_object() || !t->contains("position_m") || !t->contains("rotation_deg") ||
+        !(*t)["position_m"].is_number() || !(*t)["rotation_deg"].is_number()) {
+      throw sfm::FormatError(path, "key 'accuracy_threshold': expected null or {\"position_m\", \"rotation_deg\"}");
+    }
+    run.dataset_threshold = Threshold{(*t)["position_m"].get<double>(), (*t)["rotation_deg"].get<double>()};
+  }
   run.results = std::move(record.results);
   run.summary_json = std::move(record.summary);
   return run;
 }
 
-Threshold scene_threshold(const std::string& scene, const PaperResults& paper,
-                          const TableOptions& options) {
+Threshold scene_threshold(const std::string& scene, const std::vector<TableRun>& runs,
+                          const PaperResults& paper, const TableOptions& options) {
   const std::string key = scene_key(scene);
   if (const auto it = options.scene_thresholds.find(key); it != options.scene_thresholds.end()) {
     return it->second;
   }
-  if (const auto it = paper.scene_thresholds.find(key); it != paper.scene_thresholds.end()) {
-    return it->second;
+  for (const TableRun& r : runs) {
+    if (scene_key(r.scene) == key && r.dataset_threshold) return *r.dataset_threshold;
   }
+  if (const std::optional<Threshold> t = paper.accuracy_threshold(scene)) return *t;
   return options.default_threshold;
 }
 
@@ -245,11 +249,11 @@ std::vector<Table> loss_function_tables(const std::vector<TableRun>& runs,
       }
       return a->beta.value_or(0) < b->beta.value_or(0);
     });
-    const Threshold t = scene_threshold(scene, paper, options);
+    const Threshold t = scene_threshold(scene, runs, paper, options);
     Table table;
     table.title = "Loss functions: " + scene;
-    const std::string acc = "accuracy (" + threshold_text(t) + ")";
-    const std::string acc_latex = "accuracy (" + threshold_latex(t) + ")";
+    const std::string acc = "accuracy (< " + threshold_text(t) + ")";
+    const std::string acc_latex = "accuracy ($<$ " + threshold_latex(t) + ")";
     const std::string acc_csv = fmt::format("accuracy_{:g}m_{:g}deg", t.position_m, t.rotation_deg);
     const std::string paper_md = ", reported in the paper";
     table.header = {
@@ -278,8 +282,7 @@ std::vector<Table> loss_function_tables(const std::vector<TableRun>& runs,
 namespace {
 
 // The paper's number for a method in a scene: the first entries of Table 3 for the scene and
-// method, else of Table 4 (its comparison with the structure-based baseline). Missing when the
-// paper has neither.
+// method, else of Table 4. Missing when the paper has neither.
 TableCell paper_scene_cell(const PaperResults& paper, const std::string& scene, const std::string& method) {
   const PaperEntry* x = nullptr;
   const PaperEntry* q = nullptr;
@@ -296,6 +299,39 @@ TableCell paper_scene_cell(const PaperResults& paper, const std::string& scene, 
   return missing_cell(2);
 }
 
+// The paper's name of the column a method's numbers come from (Table 3's header, else Table
+// 4's row), e.g. "Active Search (SIFT)" for "baseline"; empty when the paper has none.
+std::string paper_column_name(const PaperResults& paper, const std::string& method) {
+  for (const char* t : {"Table 3", "Table 4"}) {
+    for (const PaperEntry& e : paper.entries) {
+      if (e.table == t && e.method == method) return std::string(t) == "Table 3" ? e.column : e.row;
+    }
+  }
+  return {};
+}
+
+TableCell paper_header(const PaperResults& paper, const std::string& method, const std::string& text,
+                       const std::string& latex) {
+  const std::string name = paper_column_name(paper, method);
+  const std::vector<std::string> csv = {"paper_" + method + "_median_position_m",
+                                        "paper_" + method + "_median_rotation_deg"};
+  if (name.empty()) return cell(text + ", reported in the paper", latex + ", reported in the paper", csv);
+  return cell("reported in the paper: " + name, "reported in the paper: " + latex_text(name), csv);
+}
+
+// The scene's "Area or Volume" of Table 3 ("5600 m²"); "--" when the paper has none.
+TableCell area_cell(const PaperResults& paper, const std::string& scene) {
+  for (const PaperEntry& e : paper.entries) {
+    if (e.table != "Table 3" || scene_key(e.scene) != scene_key(scene)) continue;
+    if (e.quantity == "area_m2" || e.quantity == "volume_m3") {
+      const bool area = e.quantity == "area_m2";
+      const std::string v = fmt::format("{:g}", *e.value);
+      return cell(v + (area ? " m²" : " m³"), v + (area ? " m$^2$" : " m$^3$"), {g9(*e.value)});
+    }
+  }
+  return missing_cell();
+}
+
 }  // namespace
 
 Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper, const TableOptions& options) {
@@ -306,19 +342,34 @@ Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper,
       present.push_back(&m);
     }
   }
+  // The paper's other Table 3 columns, in the file's order.
+  std::vector<std::string> paper_only;
+  for (const PaperEntry& e : paper.entries) {
+    if (e.table != "Table 3" || e.method.empty()) continue;
+    const bool shown = std::any_of(present.begin(), present.end(), [&](const MethodColumn* m) {
+      return m->method == e.method;
+    });
+    if (!shown && std::find(paper_only.begin(), paper_only.end(), e.method) == paper_only.end()) {
+      paper_only.push_back(e.method);
+    }
+  }
   Table table;
   table.title = "Scenes: median position and rotation error";
   table.header.push_back(cell("scene", "scene", {"scene"}));
+  table.header.push_back(cell("area or volume, reported in the paper", "area or volume, reported in the paper",
+                              {"paper_area_or_volume"}));
   for (const MethodColumn* m : present) {
     const std::string id = m->method;
     table.header.push_back(cell(m->text, m->latex, {id + "_median_position_m", id + "_median_rotation_deg"}));
-    table.header.push_back(cell(std::string(m->text) + ", reported in the paper",
-                                std::string(m->latex) + ", reported in the paper",
-                                {"paper_" + id + "_median_position_m",
-                                 "paper_" + id + "_median_rotation_deg"}));
+    table.header.push_back(paper_header(paper, id, m->text, m->latex));
   }
+  for (const std::string& method : paper_only) table.header.push_back(paper_header(paper, method, method, method));
+
+  auto paper_cells = [&](std::vector<TableCell>& row, const std::string& scene) {
+    for (const std::string& method : paper_only) row.push_back(paper_scene_cell(paper, scene, method));
+  };
   for (const std::string& scene : scenes_in_order(runs)) {
-    std::vector<TableCell> row{plain_cell(scene)};
+    std::vector<TableCell> row{plain_cell(scene), area_cell(paper, scene)};
     for (const MethodColumn* m : present) {
       std::vector<const TableRun*> candidates;
       for (const TableRun& r : runs) {
@@ -341,6 +392,7 @@ Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper,
       }
       row.push_back(paper_scene_cell(paper, scene, m->method));
     }
+    paper_cells(row, scene);
     table.rows.push_back(std::move(row));
   }
   if (options.paper_only_scenes) {
@@ -348,18 +400,21 @@ Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper,
     for (const std::string& scene : scenes_in_order(runs)) seen.push_back(scene_key(scene));
     std::size_t added = 0;
     for (const PaperEntry& e : paper.entries) {
-      if ((e.table != "Table 3" && e.table != "Table 4") ||
+      if ((e.table != "Table 3" && e.table != "Table 4") || e.method.empty() ||
           std::find(seen.begin(), seen.end(), scene_key(e.scene)) != seen.end()) {
         continue;
       }
       seen.push_back(scene_key(e.scene));
-      std::vector<TableCell> row{plain_cell(e.scene)};
+      std::vector<TableCell> row{plain_cell(e.scene), area_cell(paper, e.scene)};
       bool any = false;
       for (const MethodColumn* m : present) {
         row.push_back(missing_cell(2));
         row.push_back(paper_scene_cell(paper, e.scene, m->method));
         any = any || row.back().text != missing_cell(2).text;
       }
+      const std::size_t before = row.size();
+      paper_cells(row, e.scene);
+      for (std::size_t i = before; i < row.size(); ++i) any = any || row[i].text != missing_cell(2).text;
       if (any) {
         table.rows.push_back(std::move(row));
         ++added;
@@ -374,6 +429,109 @@ Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper,
     }
   }
   table.notes.push_back(paper_note(paper, "Tables 3 and 4"));
+  return table;
+}
+
+std::vector<Table> mean_median_tables(const std::vector<TableRun>& runs, const PaperResults& paper) {
+  check_unique(runs);
+  std::vector<Table> tables;
+  for (const std::string& scene : scenes_in_order(runs)) {
+    std::vector<const PaperEntry*> entries;
+    for (const PaperEntry& e : paper.entries) {
+      if (e.table == "Table 4" && scene_key(e.scene) == scene_key(scene)) entries.push_back(&e);
+    }
+    if (entries.empty()) continue;
+    Table table;
+    table.title = "Mean and median errors: " + scene;
+    table.header = {cell("method", "method", {"method"}),
+                    cell("mean x (m)", "mean $x$ (m)", {"mean_position_m"}),
+                    cell("median x (m)", "median $x$ (m)", {"median_position_m"}),
+                    cell("mean q (°)", "mean $q$ ($^\\circ$)", {"mean_rotation_deg"}),
+                    cell("median q (°)", "median $q$ ($^\\circ$)", {"median_rotation_deg"})};
+    auto number = [](std::optional<double> v) {
+      if (!v) return missing_cell();
+      const std::string t = format_fixed2(*v);
+      return cell(t, t, {g9(*v)});
+    };
+    for (const TableRun& r : runs) {
+      if (scene_key(r.scene) != scene_key(scene)) continue;
+      std::vector<TableCell> row{plain_cell(r.method_label)};
+      if (!r.converged) {
+        row.push_back(not_converged_cell(4, 4));
+      } else {
+        const EvalSummary& s = r.summary;
+        for (double v : {s.mean_position_m, s.median_position_m, s.mean_rotation_deg, s.median_rotation_deg}) {
+          row.push_back(number(v));
+        }
+      }
+      table.rows.push_back(std::move(row));
+    }
+    // The paper's rows, in its order.
+    std::vector<std::string> rows;
+    for (const PaperEntry* e : entries) {
+      if (std::find(rows.begin(), rows.end(), e->row) == rows.end()) rows.push_back(e->row);
+    }
+    for (const std::string& name : rows) {
+      std::vector<TableCell> row{cell(name + " (paper)", latex_text(name) + " (paper)", {"paper: " + name})};
+      for (const char* q : {"mean_position_m", "median_position_m", "mean_rotation_deg", "median_rotation_deg"}) {
+        std::optional<double> v;
+        for (const PaperEntry* e : entries) {
+          if (e->row == name && e->quantity == q && e->value) v = e->value;
+        }
+        row.push_back(number(v));
+      }
+      table.rows.push_back(std::move(row));
+    }
+    table.notes.push_back("Rows marked (paper) are the paper's Table 4 (" + paper.paper +
+                          "); a mean is infinite when an image failed.");
+    tables.push_back(std::move(table));
+  }
+  return tables;
+}
+
+std::string paper_dataset_name(datasets::SourceFormat format) {
+  switch (format) {
+    case datasets::SourceFormat::kCambridge: return "Cambridge Landmarks";
+    case datasets::SourceFormat::kSevenScenes: return "7 Scenes";
+    case datasets::SourceFormat::kDubrovnik: return "Dubrovnik 6K";
+    default: return {};
+  }
+}
+
+Table datasets_table(const std::vector<DatasetRow>& datasets, const PaperResults& paper) {
+  Table table;
+  table.title = "Datasets: the imported counts beside the paper's Table 1";
+  table.header = {cell("dataset", "dataset", {"dataset"}),
+                  cell("format", "format", {"source_format"}),
+                  cell("train images", "train images", {"train_images"}),
+                  cell("test images", "test images", {"test_images"}),
+                  cell("3-D points", "3-D points", {"points_3d"}),
+                  cell("paper's dataset", "paper's dataset", {"paper_dataset"}),
+                  cell("scenes, reported in the paper", "scenes, reported in the paper", {"paper_scenes"}),
+                  cell("train images, reported in the paper", "train images, reported in the paper",
+                       {"paper_train_images"}),
+                  cell("test images, reported in the paper", "test images, reported in the paper",
+                       {"paper_test_images"}),
+                  cell("3-D points, reported in the paper", "3-D points, reported in the paper", {"paper_points_3d"})};
+  auto count = [](double v) {
+    const std::string t = fmt::format("{:.0f}", v);
+    return cell(t, t, {t});
+  };
+  for (const DatasetRow& d : datasets) {
+    const datasets::DatasetCounts& c = d.metadata.counts;
+    std::vector<TableCell> row{plain_cell(d.name), plain_cell(datasets::source_format_name(d.metadata.source_format)),
+                               count(static_cast<double>(c.train)), count(static_cast<double>(c.test)),
+                               count(static_cast<double>(c.points))};
+    const std::string family = paper_dataset_name(d.metadata.source_format);
+    row.push_back(family.empty() ? missing_cell() : plain_cell(family));
+    for (const char* q : {"scenes", "train_images", "test_images", "points_3d"}) {
+      const PaperEntry* e = family.empty() ? nullptr : paper.find("Table 1", family, "", std::nullopt, q);
+      row.push_back(e == nullptr ? missing_cell() : count(*e->value));
+    }
+    table.rows.push_back(std::move(row));
+  }
+  table.notes.push_back("The paper's counts (" + paper.paper +
+                        ", Table 1) are for the whole dataset, all its scenes; ours for the folder imported.");
   return table;
 }
 

@@ -95,6 +95,23 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
     tables.push_back({std::move(t), "loss_functions_" + table_slugs.make(scene)});
   }
   tables.push_back({scenes_table(runs, paper, options.tables), "scenes"});
+  for (Table& t : mean_median_tables(runs, paper)) {
+    const std::string scene = t.title.substr(t.title.find(": ") + 2);
+    tables.push_back({std::move(t), "mean_median_" + table_slugs.make(scene)});
+  }
+  // The datasets the evaluations were made on, once each, beside the paper's Table 1.
+  std::vector<DatasetRow> dataset_rows;
+  std::set<std::string> dataset_dirs;
+  for (const TableRun& r : runs) {
+    const fs::path dir = settings_path(r.summary_json, "dataset_dir", r.dir);
+    if (dir.empty() || !dataset_dirs.insert(fs::absolute(dir).lexically_normal().string()).second) continue;
+    try {
+      dataset_rows.push_back({datasets::dataset_name(dir), datasets::read_dataset_metadata(dir / "metadata.json")});
+    } catch (const std::exception& e) {
+      result.skipped.push_back(r.dir.string() + ": not in the datasets table: " + e.what());
+    }
+  }
+  if (!dataset_rows.empty()) tables.push_back({datasets_table(dataset_rows, paper), "datasets"});
   for (const ReportTable& t : tables) {
     write_file(report_dir / (t.stem + ".md"), to_markdown(t.table), result);
     write_file(report_dir / (t.stem + ".tex"), to_latex(t.table), result);

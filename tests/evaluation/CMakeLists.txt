@@ -33,3 +33,10 @@ geomloss_add_test(evaluation_tables_cli_test
 target_include_directories(evaluation_tables_cli_test PRIVATE ${EVALUATION_TEST_INCLUDES})
 target_compile_definitions(evaluation_tables_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(evaluation_tables_cli_test geomloss)
+
+# paper_results.json cell by cell against the paper's LaTeX (../shared/paper beside the source
+# tree; skips with a message when it is absent).
+geomloss_add_test(evaluation_paper_results_tex_test
+  SOURCES paper_results_tex_test.cpp
+  LIBS geomloss::test_support geomloss::evaluation)
+target_compile_definitions(evaluation_paper_results_tex_test PRIVATE GEOMLOSS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

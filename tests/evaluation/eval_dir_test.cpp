@@ -73,6 +73,20 @@ class EvalDirTest : public ::testing::Test {
   datasets::Dataset dataset_;
 };
 
+TEST_F(EvalDirTest, TheDatasetsOwnThresholdIsRecordedAndMeasured) {
+  dataset_.metadata.accuracy_threshold = datasets::AccuracyThreshold{0.6, 11};
+  write_eval_dir(eval_dir(), dataset_, results(), make_info("sigma", "s"), 1);
+  const nlohmann::json s = nlohmann::json::parse(read_file_bytes(eval_dir() / "summary.json"));
+  EXPECT_EQ(s["accuracy_threshold"], nlohmann::json({{"position_m", 0.6}, {"rotation_deg", 11.0}}));
+  // Appended to the five defaults: frame_7 (0.5 m, 10 deg) is within, frame,3 (2 m) not.
+  ASSERT_EQ(s["accuracy"].size(), 6u);
+  EXPECT_EQ(s["accuracy"][5], nlohmann::json({{"position_m", 0.6}, {"rotation_deg", 11.0}, {"fraction", 1.0 / 3}}));
+  // One of the defaults is not repeated.
+  dataset_.metadata.accuracy_threshold = datasets::AccuracyThreshold{2, 5};
+  write_eval_dir(eval_dir(), dataset_, results(), make_info("sigma", "s"), 1);
+  EXPECT_EQ(nlohmann::json::parse(read_file_bytes(eval_dir() / "summary.json"))["accuracy"].size(), 5u);
+}
+
 TEST_F(EvalDirTest, WritesTheContractsFilesAndReadsThemBack) {
   ASSERT_NE(dataset_.metadata.frame_offset.norm(), 0.0);  // labels are NOT centred ones
   const auto in = results();
@@ -100,8 +114,11 @@ TEST_F(EvalDirTest, WritesTheContractsFilesAndReadsThemBack) {
   EXPECT_EQ(s["method"], "beta");
   EXPECT_EQ(s["settings"]["beta"], 500);
   ASSERT_EQ(s["accuracy"].size(), 5u);
-  EXPECT_EQ(s["accuracy"][2], nlohmann::json({{"position_m", 2.0}, {"rotation_deg", 5.0},
-                                               {"fraction", 1.0 / 3}}));
+  // (2 m, 5 deg): none, frame,3 lies exactly on the 2 m limit (strict "<"); (0.5 m, 5 deg):
+  // none, frame_7 lies exactly on 0.5 m.
+  EXPECT_EQ(s["accuracy"][2], nlohmann::json({{"position_m", 2.0}, {"rotation_deg", 5.0}, {"fraction", 0.0}}));
+  EXPECT_EQ(s["accuracy"][1]["fraction"], 0.0);
+  EXPECT_TRUE(s["accuracy_threshold"].is_null());  // the fixture dataset records none
 
   const EvalRecord back = read_eval_dir(eval_dir());
   ASSERT_EQ(back.results.size(), 3u);

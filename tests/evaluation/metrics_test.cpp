@@ -101,19 +101,22 @@ TEST(evaluation_metrics, SummaryOfKnownErrors) {
   EXPECT_DOUBLE_EQ(s.mean_position_m, (0.1 + 0.25 + 1 + 3 + 20) / 5);
   EXPECT_NEAR(s.mean_rotation_deg, 34.5 / 5, 1e-12);
   ASSERT_EQ(s.accuracy.size(), 5u);
-  // (0.25, 2): the first two, the second exactly on the position limit (inclusive).
+  // (0.25, 2): the first only; the second lies exactly on the position limit, which is out
+  // (strict "<", as the paper's "<2m, 5°").
   EXPECT_EQ(s.accuracy[0].first.position_m, 0.25);
   EXPECT_EQ(s.accuracy[0].first.rotation_deg, 2);
-  EXPECT_DOUBLE_EQ(s.accuracy[0].second, 2.0 / 5);
+  EXPECT_DOUBLE_EQ(s.accuracy[0].second, 1.0 / 5);
   EXPECT_DOUBLE_EQ(s.accuracy[1].second, 2.0 / 5);  // (0.5, 5)
   EXPECT_DOUBLE_EQ(s.accuracy[2].second, 3.0 / 5);  // (2, 5)
   EXPECT_DOUBLE_EQ(s.accuracy[3].second, 3.0 / 5);  // (5, 10): 3 m / 20 deg is out
   EXPECT_DOUBLE_EQ(s.accuracy[4].second, 3.0 / 5);  // (10, 10): 20 m is out
 }
 
-TEST(evaluation_metrics, ThresholdLimitsAreInclusive) {
-  const EvalSummary s = summarize({with_errors(0.5, 0), with_errors(0.75, 0)}, {{0.5, 1}});
-  EXPECT_DOUBLE_EQ(s.accuracy[0].second, 0.5);
+TEST(evaluation_metrics, ThresholdLimitsAreStrict) {
+  // Exactly 0.5 m is not below 0.5 m; 0.4999 m is.
+  const EvalSummary s =
+      summarize({with_errors(0.5, 0), with_errors(0.4999, 0), with_errors(0.75, 0)}, {{0.5, 1}});
+  EXPECT_DOUBLE_EQ(s.accuracy[0].second, 1.0 / 3);
 }
 
 TEST(evaluation_metrics, FailedImagesCountAsInfinity) {

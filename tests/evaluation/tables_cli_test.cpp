@@ -84,19 +84,29 @@ TEST_F(TablesCliTest, WritesTablesPlotsAndIndex) {
             "loss,median_position_m,median_rotation_deg,accuracy_2m_5deg,paper_median_position_m,"
             "paper_median_rotation_deg,paper_accuracy_2m_5deg\n"
             "beta = 250,3,6,0.333333333,--,--,--\n"  // frame_7 (1 m, 4 deg) is within
-            "beta = 500,1,2,1,--,--,--\n"
+            "beta = 500,1,2,0.666666667,--,--,--\n"  // frame_1 lies on the 2 m limit: out (strict)
             "learned sigma,0.5,1.5,1,--,--,--\n"
             "reprojection from scratch,does not converge,does not converge,does not converge,--,--,"
             "--\n");
   const std::string md = read_file_bytes(out() / "loss_functions_fixture-street.md");
-  EXPECT_NE(md.find("| β = 500 | 1.00 | 2.00 | 100.0% | -- | -- | -- |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| β = 500 | 1.00 | 2.00 | 66.7% | -- | -- | -- |"), std::string::npos) << md;
   EXPECT_NE(read_file_bytes(out() / "loss_functions_fixture-street.tex").find("\\multicolumn{3}{c}{does not converge}"),
             std::string::npos);
   // The scenes table picks the best converged beta run (500) and names it.
   const std::string scenes = read_file_bytes(out() / "scenes.md");
-  EXPECT_NE(scenes.find("| Fixture Street | 1.00 m, 2.00° | -- | 0.50 m, 1.50° | -- | does not converge | -- |"),
+  EXPECT_NE(scenes.find("| Fixture Street | -- | 1.00 m, 2.00° | -- | 0.50 m, 1.50° | -- | does not converge | -- |"),
             std::string::npos)
       << scenes;
+  // The paper's other Table 3 columns follow ours.
+  EXPECT_NE(scenes.find("| reported in the paper: Active Search (SIFT) | reported in the paper: Bayesian PoseNet |"),
+            std::string::npos)
+      << scenes;
+  // The dataset of the evaluations that name it, beside the paper's Table 1.
+  const std::string datasets_md = read_file_bytes(out() / "datasets.md");
+  EXPECT_NE(datasets_md.find("| data | " + datasets::source_format_name(dataset_.metadata.source_format) + " | " +
+                             std::to_string(dataset_.train.size()) + " | " + std::to_string(dataset_.test.size())),
+            std::string::npos)
+      << datasets_md;
   EXPECT_TRUE(fs::exists(out() / "scenes.tex"));
   EXPECT_TRUE(fs::exists(out() / "scenes.csv"));
 
@@ -126,11 +136,11 @@ TEST_F(TablesCliTest, WritesTablesPlotsAndIndex) {
 
 TEST_F(TablesCliTest, PerSceneThresholdOption) {
   const CommandResult r = run("tables --quiet --out '" + out().string() +
-                              "' --threshold 'fixture street=0.5,5'" + evals({"beta500"}));
+                              "' --threshold 'fixture street=0.6,5'" + evals({"beta500"}));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(r.output, "");
-  // Within (0.5 m, 5 deg): frame_7 only.
-  EXPECT_NE(read_file_bytes(out() / "loss_functions_fixture-street.csv").find("accuracy_0.5m_5deg"),
+  // Within (0.6 m, 5 deg): frame_7 (0.5 m, 1 deg) only.
+  EXPECT_NE(read_file_bytes(out() / "loss_functions_fixture-street.csv").find("accuracy_0.6m_5deg"),
             std::string::npos);
   EXPECT_NE(read_file_bytes(out() / "loss_functions_fixture-street.md").find("| β = 500 | 1.00 | 2.00 | 33.3% |"),
             std::string::npos);

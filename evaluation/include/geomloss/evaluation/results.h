@@ -68,10 +68,8 @@ struct PoseResult {
   std::vector<std::pair<std::string, double>> extra_columns;
 };
 
-struct Threshold {
-  double position_m;
-  double rotation_deg;
-};
+// position_m, rotation_deg; within means both errors below them (strict "<", as the paper).
+using Threshold = datasets::AccuracyThreshold;
 // Five pairs from fine to coarse: (0.25, 2) (0.5, 5) (2, 5) (5, 10) (10, 10).
 std::vector<Threshold> default_thresholds();
 
@@ -79,8 +77,8 @@ struct EvalSummary {
   std::size_t count = 0, failed = 0;
   double median_position_m = 0, mean_position_m = 0;
   double median_rotation_deg = 0, mean_rotation_deg = 0;
-  // Fraction in [0, 1] of ALL images (failed included) with position error <= position_m
-  // and rotation error <= rotation_deg.
+  // Fraction in [0, 1] of ALL images (failed included) with position error < position_m
+  // and rotation error < rotation_deg (strict, as the paper's "<2m, 5°").
   std::vector<std::pair<Threshold, double>> accuracy;
   double images_per_s = 0;
 };

@@ -39,6 +39,8 @@ std::string to_csv(const Table& table);
 
 // LaTeX special characters escaped (& % $ # _ { } ~ ^ \).
 std::string latex_escape(const std::string& text);
+// latex_escape, then the paper's symbols as LaTeX that needs no package: σ β ² ³ ° ↦ × ç.
+std::string latex_text(const std::string& text);
 // & < > " ' escaped for HTML text and attribute values.
 std::string html_escape(const std::string& text);
 
