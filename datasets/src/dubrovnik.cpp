@@ -27,8 +27,9 @@ namespace fs = std::filesystem;
 using sfm::FormatError;
 
 // How far the observations of one image may disagree about its principal point: Bundler prints
-// observations with 4 decimals and the key files positions with 2, both from the same floats.
-constexpr double kPrincipalPointTolerancePx = 0.01;
+// observations with 4 decimals and the key files positions with 2, both from the same single-
+// precision floats; a key of another reconstruction is pixels away.
+constexpr double kPrincipalPointTolerancePx = 0.05;
 
 struct ListFile {
   fs::path path;
@@ -350,7 +351,7 @@ ImportedScene read_dubrovnik(const fs::path& root, const DubrovnikOptions& optio
     meta.keys_dir = meta.source_path;
     meta.notes["keys"] =
         "Lowe SIFT keys in db/ and query/: training observations one per key (point2D index = key index, at "
-        "the key's pixel); principal points from the keys and the observations (checked to 0.01 px)";
+        "the key's pixel); principal points from the keys and the observations (checked to 0.05 px)";
     if (without_principal_point > 0) {
       meta.notes["principal_point"] =
           fmt::format("{} images without observations: principal point not recovered from the keys",

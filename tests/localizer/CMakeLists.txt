@@ -18,3 +18,10 @@ geomloss_add_test(localizer_realdata_test SOURCES realdata_leave_one_out_test.cp
 # Blank, noise, empty and unrelated queries are reported failed, not crashed.
 geomloss_add_test(localizer_failure_handling_test SOURCES failure_handling_test.cpp
                   LIBS geomloss::test_support geomloss::localizer geomloss::synthetic opencv_imgproc LABELS slow)
+
+# The baseline from Lowe key files against the baseline from the photos (real OpenCV SIFT on a
+# synthetic render, written as Dubrovnik 6K ships it).
+geomloss_add_test(localizer_keys_test SOURCES keys_test.cpp
+                  LIBS geomloss::test_support geomloss::localizer geomloss::experiments geomloss::synthetic
+                       opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d)
+target_include_directories(localizer_keys_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -27,7 +27,7 @@
 // index), so `geomloss localize` takes the map's descriptors straight from the key files. The
 // principal point is recovered from the keys: Bundler's observations are key positions
 // relative to the principal point (y up), so key + 0.5 - observation is the same (cx, cy) for
-// every observation of an image; it is checked to 0.01 px (a key file of another
+// every observation of an image; it is checked to 0.05 px (a key file of another
 // reconstruction fails) and becomes the camera's principal point. Query cameras get theirs
 // from their bundle.orig.out observations and the query keys. Without key files, photos give
 // (w/2, h/2) as Bundler's convention, else the principal point is unknown (0, 0), observations
