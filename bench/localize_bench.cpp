@@ -9,7 +9,7 @@
 // refinement_ms, total_ms) and the fraction localised. Single-threaded, as `geomloss localize`
 // runs queries. GEOMLOSS_BENCH_DIR=DIR keeps the rendered dataset there (reused when present).
 //
-// The paper (Kendall & Cipolla 2017, section 5) quotes ~5 ms per image for PoseNet and over
+// The paper (Kendall & Cipolla 2017, section 4.4) quotes ~5 ms per image for PoseNet and over
 // 100 ms for SIFT-based localisation.
 //
 //   BM_PoseNetInference/<backbone>   PoseNet on the same test images, one per iteration and

@@ -4,7 +4,7 @@
 The same networks, batch, data and optimiser as the C++ trainer (docs/training.md), written the
 way a PyTorch user would: torchvision's DataLoader with worker processes reading the PNG files
 with PIL, Resize + RandomCrop + ToTensor + Normalize(0.5, 0.5) (pixels to [-1, 1]), the model
-in train mode, the beta-weighted L1 loss (paper eq. 3) with tensor ops, Adam.
+in train mode, the beta-weighted L1 loss (paper eq. (2)) with tensor ops, Adam.
 
   /usr/bin/python3 bench/python/train_step.py --labels LABELS.csv --backbone compact \
       --batch 64 --warmup 2 --steps 8 [--channels-last]

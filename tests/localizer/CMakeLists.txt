@@ -25,3 +25,11 @@ geomloss_add_test(localizer_keys_test SOURCES keys_test.cpp
                   LIBS geomloss::test_support geomloss::localizer geomloss::experiments geomloss::synthetic
                        opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d)
 target_include_directories(localizer_keys_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# Photos with EXIF orientation tags through the built `geomloss import` and `localize` (the
+# real et set; skips when GEOMLOSS_REALDATA is unset).
+geomloss_add_test(localizer_exif_photos_cli_test SOURCES exif_photos_cli_test.cpp
+                  LIBS geomloss::test_support opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json LABELS realdata)
+target_include_directories(localizer_exif_photos_cli_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(localizer_exif_photos_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
+add_dependencies(localizer_exif_photos_cli_test geomloss)

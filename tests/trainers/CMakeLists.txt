@@ -18,6 +18,8 @@ geomloss_add_test(trainers_training_test SOURCES training_test.cpp
 
 # `geomloss train` as a user runs it.
 geomloss_add_test(trainers_train_cli_test SOURCES train_cli_test.cpp
-                  LIBS geomloss::test_support geomloss::trainers geomloss::synthetic LABELS torch)
+                  LIBS geomloss::test_support geomloss::trainers geomloss::synthetic opencv_core opencv_imgcodecs
+                  LABELS torch)
+target_include_directories(trainers_train_cli_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(trainers_train_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(trainers_train_cli_test geomloss)

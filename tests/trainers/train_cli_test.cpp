@@ -10,6 +10,10 @@
 
 #include "trainer_test_support.h"
 #include "geomloss/testing/command.h"
+#include "geomloss/datasets/dataset.h"
+#include "geomloss/testing/files.h"
+
+#include <opencv2/imgcodecs.hpp>
 
 namespace geomloss::trainers {
 namespace {
@@ -40,6 +44,37 @@ TEST(TrainCli, HelpExplainsEveryOptionWithItsDefault) {
   EXPECT_THAT(r.output, HasSubstr("=0.0001"));  // --lr
   EXPECT_THAT(r.output, HasSubstr("=256"));   // --resize
   EXPECT_THAT(r.output, HasSubstr("=224"));   // --crop
+}
+
+TEST(TrainCli, ATruncatedJpegStopsTrainingNamingTheFile) {
+  // The small street with its renders as JPEG photos, one of them cut to a third of its bytes
+  // (an interrupted copy): training must stop at it and name it, never train on grey rows.
+  TempDir tmp("train_cli");
+  testing::write_small_street(tmp.path() / "png", 16, 4, 64, 48);
+  const datasets::Dataset png = datasets::read_dataset(tmp.path() / "png");
+  sfm::Scene scene = png.scene;
+  std::vector<std::string> train, test;
+  for (auto& [id, image] : scene.images) {
+    const cv::Mat bgr = cv::imread((png.images_path() / image.name).string(), cv::IMREAD_COLOR);
+    image.name.replace(image.name.size() - 4, 4, ".jpg");
+    std::vector<unsigned char> jpeg;
+    cv::imencode(".jpg", bgr, jpeg);
+    geomloss::testing::write_file(tmp.path() / "photos" / image.name, std::string(jpeg.begin(), jpeg.end()));
+  }
+  for (sfm::image_t id : png.train) train.push_back(scene.images.at(id).name);
+  for (sfm::image_t id : png.test) test.push_back(scene.images.at(id).name);
+  datasets::DatasetMetadata m = png.metadata;
+  m.images_dir = (tmp.path() / "photos").string();
+  datasets::write_dataset(tmp.path() / "data", scene, train, test, m);
+  const auto cut = tmp.path() / "photos" / train[5];
+  const std::string bytes = geomloss::testing::read_file_bytes(cut);
+  geomloss::testing::write_file(cut, bytes.substr(0, bytes.size() / 3));
+
+  const Result r = run("train --data " + (tmp.path() / "data").string() + " --out " + (tmp.path() / "run").string() +
+                       " --backbone compact --batch 4 --resize 40 --crop 32 --iterations 2 --device cpu --quiet");
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(cut.string()));
+  EXPECT_THAT(r.output, HasSubstr("truncated"));
 }
 
 TEST(TrainCli, ShortRunResumeAndErrors) {

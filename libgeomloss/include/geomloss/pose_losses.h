@@ -1,4 +1,4 @@
-// The paper's pose losses (Kendall & Cipolla 2017, section 3). A pose is (x, q): x the
+// The paper's pose losses (Kendall & Cipolla 2017, section 3.3). A pose is (x, q): x the
 // camera centre in world coordinates, q (w, x, y, z) rotating world into camera
 // coordinates. Predictions carry type T (possibly a ceres::Jet), labels type L (plain
 // float/double); both are read through T.
@@ -33,14 +33,14 @@ T orientation_loss(const T q_pred[4], const L q_label[4], const Norm& norm) {
   return norm(r, 4);
 }
 
-// L_x + beta L_q (paper eq. 3; beta = 500 is the paper's reference value).
+// L_x + beta L_q (paper eq. (2); beta = 500 is the paper's reference value).
 template <typename T>
 T beta_weighted_loss(const T& loss_x, const T& loss_q, double beta) {
   return loss_x + T(beta) * loss_q;
 }
 
-// L_x exp(-s_x) + s_x + L_q exp(-s_q) + s_q (paper eq. 6, s = log sigma^2 learned with the
-// network; the paper initialises s_x = 0, s_q = -3).
+// L_x exp(-s_x) + s_x + L_q exp(-s_q) + s_q (paper eq. (4), the log-variance form of eq. (3)),
+// s = log sigma^2 learned with the network; the paper initialises s_x = 0, s_q = -3.
 template <typename T>
 T homoscedastic_loss(const T& loss_x, const T& loss_q, const T& s_x, const T& s_q) {
   using std::exp;

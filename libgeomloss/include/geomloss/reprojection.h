@@ -1,4 +1,4 @@
-// The paper's reprojection loss (section 3.4): for each scene point g the image sees,
+// The paper's reprojection loss (section 3.3.4, eq. (7)): for each scene point g the image sees,
 // r = pi(x_pred, q_pred, g) - pi(x_label, q_label, g), and the loss is the mean of ||r||_g
 // over the points that are used. A point is used when it lies in front of both cameras
 // (depth > min_depth) and its predicted projection falls inside the image bounds plus a

@@ -2,7 +2,8 @@
 // one fully connected layer to 7 numbers (x, y, z, qw, qx, qy, qz) and the quaternion
 // normalised to unit length.
 //
-// Backbones: GoogLeNet (Inception v1, the paper's network), ResNet-18 and -34 (module names and
+// Backbones: GoogLeNet (torchvision's Inception v1: batch norm after every convolution and 3x3
+// kernels in its "5x5" branch, unlike the paper's GoogLeNet of 2014, which has neither), ResNet-18 and -34 (module names and
 // shapes as torchvision's, so torchvision's ImageNet weights load with --pretrained, see
 // docs/training.md), and a compact 5-layer CNN fast enough to train on two CPU cores.
 // Inputs are RGB images scaled to [-1, 1], shape [B, 3, H, W], any H, W >= 32.

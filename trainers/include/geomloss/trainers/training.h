@@ -1,4 +1,4 @@
-// The training loop of `geomloss train` (paper 4-5): PoseNet with the beta-weighted loss, the
+// The training loop of `geomloss train` (paper section 4): PoseNet with the beta-weighted loss, the
 // learned homoscedastic weighting ("sigma") or the reprojection loss, optimised with Adam;
 // checkpoints, exact resume, the JSONL log and the run summary (docs/training.md).
 //

@@ -70,7 +70,7 @@ class PoseObservationCost {
   double min_depth_;
 };
 
-// The paper's reprojection residual (section 3.4) of one scene point g between pose A
+// The paper's reprojection residual (section 3.3.4, eq. (7)) of one scene point g between pose A
 // (the prediction being refined) and pose B (the label):
 //   r = pi(centre_a, q_a, g) - pi(centre_b, q_b, g)        (2 residuals, pixels)
 // Parameter blocks: centre_a[3], q_a[4], centre_b[3], q_b[4] (layouts above). To fine-tune

@@ -1,4 +1,4 @@
-// The paper's learned homoscedastic weighting (eq. 6) as a torch::nn::Module:
+// The paper's learned homoscedastic weighting (eq. (3), in its log-variance form eq. (4)) as a torch::nn::Module:
 //   L = L_x exp(-s_x) + s_x + L_q exp(-s_q) + s_q,
 // with s_x and s_q registered parameters (s = log sigma^2), learned with the network and
 // initialised to the paper's s_x = 0, s_q = -3. forward() calls geomloss::homoscedastic_loss.

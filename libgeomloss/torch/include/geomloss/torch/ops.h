@@ -37,13 +37,13 @@ at::Tensor position_loss(const at::Tensor& x_pred, const at::Tensor& x_label,
 at::Tensor orientation_loss(const at::Tensor& q_pred, const at::Tensor& q_label,
                             const std::string& norm = "l1");
 
-// L_x + beta L_q (paper eq. 3). -> [B].
+// L_x + beta L_q (paper eq. (2)). -> [B].
 at::Tensor beta_loss(const at::Tensor& x_pred, const at::Tensor& q_pred,
                      const at::Tensor& x_label, const at::Tensor& q_label, double beta = 500.0,
                      const std::string& norm = "l1");
 
-// L_x exp(-s_x) + s_x + L_q exp(-s_q) + s_q (paper eq. 6); s_x, s_q are 0-dim or [1]
-// tensors of the batch's dtype and receive gradients. -> [B].
+// L_x exp(-s_x) + s_x + L_q exp(-s_q) + s_q (paper eq. (4), the log-variance form of eq. (3));
+// s_x, s_q are 0-dim or [1] tensors of the batch's dtype and receive gradients. -> [B].
 at::Tensor homoscedastic_loss(const at::Tensor& x_pred, const at::Tensor& q_pred,
                               const at::Tensor& x_label, const at::Tensor& q_label,
                               const at::Tensor& s_x, const at::Tensor& s_q,
@@ -53,7 +53,7 @@ at::Tensor homoscedastic_loss(const at::Tensor& x_pred, const at::Tensor& q_pred
 // same rotation; neither needs to be unit. q1, q2 [B, 4] -> [B].
 at::Tensor quaternion_angle_error(const at::Tensor& q1, const at::Tensor& q2);
 
-// Reprojection loss over a packed batch of B images (paper 3.4):
+// Reprojection loss over a packed batch of B images (paper section 3.3.4, eq. (7)):
 //   x_pred, x_label [B, 3]; q_pred, q_label [B, 4];
 //   points [P, 3] world points, image b's are points[offsets[b] .. offsets[b+1]);
 //   offsets [B + 1] int64, offsets[0] = 0, non-decreasing, offsets[B] = P;
