@@ -23,7 +23,7 @@ geomloss_add_executable(geomloss SOURCES main.cpp LIBS geomloss_commands)
 # The training commands need LibTorch (GEOMLOSS_WITH_TORCH).
 if(TARGET geomloss_trainers)
   geomloss_add_executable(geomloss-torch
-    SOURCES main.cpp train_command.cpp eval_command.cpp demo_command.cpp sweep_beta_command.cpp
+    SOURCES main.cpp train_options.cpp train_command.cpp eval_command.cpp demo_command.cpp sweep_beta_command.cpp
     LIBS geomloss_commands geomloss::experiments_runs geomloss::util)
   target_compile_definitions(geomloss-torch PRIVATE GEOMLOSS_TORCH_BINARY GEOMLOSS_HAVE_TRAINERS)
   target_compile_definitions(geomloss PRIVATE GEOMLOSS_HAVE_TRAINERS)

@@ -9,6 +9,7 @@
 #include "geomloss/experiments/beta_sweep.h"
 #include "sibling_binary.h"
 #include "torch_commands.h"
+#include "train_options.h"
 
 namespace geomloss::apps {
 namespace {
@@ -16,9 +17,11 @@ namespace {
 struct SweepCliOptions {
   experiments::BetaSweepOptions sweep;
   std::string data, out, betas = "100,250,500,750,1000,2000";
+  trainers::TrainSettings train;  // what the pass-through options parse into (checked, then passed as typed)
 };
 
-void run_sweep(SweepCliOptions& o) {
+void run_sweep(SweepCliOptions& o, const CLI::App& cmd) {
+  o.sweep.train_args = given_train_run_options(cmd);
   o.sweep.data = o.data;
   o.sweep.out = o.out;
   o.sweep.betas = experiments::parse_betas(o.betas);
@@ -41,19 +44,10 @@ void add_sweep_beta_command(CLI::App& app) {
   cmd->add_option("--data", o->data, "Dataset directory")->required();
   cmd->add_option("--out", o->out, "Sweep directory (runs/, evals/, beta_sweep.png/.svg)")->required();
   cmd->add_option("--betas", o->betas, "Comma-separated betas")->capture_default_str();
-  cmd->add_option("--backbone", s.backbone, "As `geomloss train`")->capture_default_str();
-  cmd->add_option("--norm", s.norm, "As `geomloss train`")->capture_default_str();
-  auto* it = cmd->add_option("--iterations", s.iterations, "Iterations per run");
-  auto* ep = cmd->add_option("--epochs", s.epochs, "Epochs per run, when --iterations is not given");
-  it->excludes(ep);
-  cmd->add_option("--batch", s.batch, "As `geomloss train`")->capture_default_str();
-  cmd->add_option("--lr", s.lr, "As `geomloss train`")->capture_default_str();
-  cmd->add_option("--resize", s.resize, "As `geomloss train`")->capture_default_str();
-  cmd->add_option("--crop", s.crop, "As `geomloss train`")->capture_default_str();
-  cmd->add_option("--threads", s.threads, "As `geomloss train`")->capture_default_str();
-  cmd->add_option("--seed", s.seed, "As `geomloss train` (the same for every beta)")->capture_default_str();
+  // Every option of `geomloss train` but --data, --out, --loss and --beta, passed to each run.
+  add_train_run_options(cmd, o->train);
   cmd->add_flag("--force", s.force, "Redo runs cached from an earlier sweep with the same settings");
-  cmd->callback([o] { run_sweep(*o); });
+  cmd->callback([o, cmd] { run_sweep(*o, *cmd); });
 }
 
 }  // namespace geomloss::apps

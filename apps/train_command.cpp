@@ -1,4 +1,5 @@
 // `geomloss train`: trains or fine-tunes PoseNet with the paper's losses (trainers/).
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -6,6 +7,7 @@
 
 #include "commands.h"
 #include "torch_commands.h"
+#include "train_options.h"
 #include "geomloss/trainers/training.h"
 #include "progress.h"
 
@@ -77,54 +79,21 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--beta", s.beta, "Weight of L_q in the beta loss (paper: 120-750 indoor, 250-2000 outdoor)")
       ->capture_default_str();
-  cmd->add_option("--norm", s.norm, "Norm of the residuals: l1, l2, l2sq, huber[:delta], tukey[:c]")
-      ->capture_default_str();
-  cmd->add_option("--init", s.init, "Start from this run directory or checkpoint (fine-tuning)");
-  cmd->add_flag("--two-step", s.two_step,
-                "With --loss reprojection: train sigma for the iterations, then fine-tune with reprojection for "
-                "as many again (paper 5.2)");
-  cmd->add_option("--backbone", s.backbone, "googlenet, resnet18, resnet34 or compact (fast on CPUs)")
-      ->check(CLI::IsMember({"googlenet", "resnet18", "resnet34", "compact"}))
-      ->capture_default_str();
-  cmd->add_option("--pretrained", s.pretrained,
-                  "Backbone weights (scripts/export_torchvision_weights.py; docs/training.md)");
-  cmd->add_option("--batch", s.batch, "Images per batch")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--lr", s.lr, "Adam learning rate")->check(CLI::PositiveNumber)->capture_default_str();
-  auto* iterations = cmd->add_option("--iterations", s.iterations, "Iterations (per stage with --two-step)")
-                         ->check(CLI::PositiveNumber);
-  auto* epochs = cmd->add_option("--epochs", s.epochs, "Epochs, when --iterations is not given")
-                     ->check(CLI::PositiveNumber);
-  iterations->excludes(epochs);
-  cmd->add_option("--resize", s.resize, "Shortest image side after resizing (pixels)")
-      ->check(CLI::Range(32, 4096))
-      ->capture_default_str();
-  cmd->add_option("--crop", s.crop, "Square crop size (random for training, centre for evaluation)")
-      ->check(CLI::Range(32, 4096))
-      ->capture_default_str();
-  cmd->add_option("--threads", s.threads, "Threads for the network (0: all cores)")->capture_default_str();
-  cmd->add_option("--workers", s.workers, "Image decoding / augmentation threads")
-      ->check(CLI::Range(1, 64))
-      ->capture_default_str();
-  cmd->add_option("--device", s.device, "cpu, or cuda[:N] with a CUDA build of LibTorch")->capture_default_str();
-  cmd->add_option("--seed", s.seed, "Seed of the initial weights, the batch order and the crops")
-      ->capture_default_str();
-  cmd->add_option("--points-per-image", s.points_per_image,
-                  "Reprojection: visible points kept per image (deterministic subsample; 0: all)")
-      ->capture_default_str();
-  cmd->add_flag("--identity-intrinsics", s.identity_intrinsics,
-                "Reprojection with K = I (the paper's option) instead of the crop's intrinsics");
-  cmd->add_option("--log-every", s.log_every, "Iterations between log.jsonl lines (each the mean since the last)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  cmd->add_option("--checkpoint-every", s.checkpoint_every, "Iterations between checkpoints")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  cmd->add_option("--cache-mib", s.cache_mib, "Memory for resized images kept between epochs (MiB)")
-      ->capture_default_str();
+  add_train_run_options(cmd, s);
   cmd->add_flag("--resume", o->resume, "Continue the run in --out from its latest checkpoint, exactly");
   cmd->add_flag("--quiet", o->quiet, "No progress line");
   cmd->callback([o, cmd] {
     if (!o->resume && o->s.iterations == 0 && !(o->s.epochs > 0)) o->s.epochs = 100;
+    // A fine-tune is of the network it starts from: without --backbone, the init run's.
+    if (!o->resume && !o->s.init.empty() && cmd->count("--backbone") == 0) {
+      std::filesystem::path run = o->s.init;
+      if (std::filesystem::is_regular_file(run)) run = run.parent_path().parent_path();  // RUN/checkpoints/x.pt
+      if (std::filesystem::is_regular_file(run / "settings.json")) {
+        o->s.backbone = tr::read_run_settings(run).backbone;
+        std::cerr << "train: --init " << o->s.init << " is a " << o->s.backbone << " network: training a "
+                  << o->s.backbone << "\n";
+      }
+    }
     run_train(*o, *cmd);
   });
 }

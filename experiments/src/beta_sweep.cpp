@@ -1,5 +1,6 @@
 #include "geomloss/experiments/beta_sweep.h"
 
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 
@@ -32,8 +33,30 @@ std::vector<double> parse_betas(const std::string& text) {
   return out;
 }
 
+namespace {
+
+bool has(const std::vector<std::string>& args, const std::string& name) {
+  return std::find(args.begin(), args.end(), name) != args.end();
+}
+
+}  // namespace
+
 BetaSweepResult run_beta_sweep(const BetaSweepOptions& o) {
-  if (o.iterations.empty() && o.epochs.empty()) throw std::invalid_argument("give --iterations N or --epochs N");
+  if (!has(o.train_args, "--iterations") && !has(o.train_args, "--epochs")) {
+    throw std::invalid_argument("give --iterations N or --epochs N");
+  }
+  for (const char* taken : {"--data", "--out", "--loss", "--beta"}) {
+    if (has(o.train_args, taken)) {
+      throw std::invalid_argument(std::string("sweep-beta sets ") + taken + " of its runs itself");
+    }
+  }
+  // The evaluation runs the network where training did.
+  std::vector<std::string> eval_args;
+  for (std::size_t i = 0; i + 1 < o.train_args.size(); ++i) {
+    if (o.train_args[i] == "--threads" || o.train_args[i] == "--device") {
+      eval_args.insert(eval_args.end(), {o.train_args[i], o.train_args[i + 1]});
+    }
+  }
   StepRunner steps(o.geomloss, o.force);
   const fs::path& root = o.out;
   const std::string data = o.data.string();
@@ -41,17 +64,14 @@ BetaSweepResult run_beta_sweep(const BetaSweepOptions& o) {
   for (double beta : o.betas) {
     const std::string tag = fmt::format("beta-{:g}", beta);
     const fs::path run = root / "runs" / tag, eval = root / "evals" / tag;
-    std::vector<std::string> args = {"train", "--data", data, "--out", run.string(), "--loss", "beta", "--beta",
-                                     fmt::format("{:g}", beta), "--norm", o.norm, "--backbone", o.backbone,
-                                     "--batch", o.batch, "--lr", o.lr, "--resize", o.resize, "--crop", o.crop,
-                                     "--threads", o.threads, "--seed", o.seed};
-    if (!o.iterations.empty()) args.insert(args.end(), {"--iterations", o.iterations});
-    else args.insert(args.end(), {"--epochs", o.epochs});
-    steps.run("train " + tag, args, run, run / "summary.json");
-    steps.run("eval " + tag,
-              {"eval", "--data", data, "--run", run.string(), "--out", eval.string(), "--threads", o.threads,
-               "--quiet"},
-              eval, eval / "summary.json");
+    std::vector<std::string> train = {"train", "--data", data, "--out", run.string(), "--loss", "beta", "--beta",
+                                      fmt::format("{:g}", beta)};
+    train.insert(train.end(), o.train_args.begin(), o.train_args.end());
+    steps.run("train " + tag, train, run, run / "summary.json");
+    std::vector<std::string> evaluate = {"eval", "--data", data, "--run", run.string(), "--out", eval.string()};
+    evaluate.insert(evaluate.end(), eval_args.begin(), eval_args.end());
+    evaluate.push_back("--quiet");
+    steps.run("eval " + tag, evaluate, eval, eval / "summary.json");
     result.points.emplace_back(beta, ev::summarize(ev::read_eval_dir(eval).results));
   }
   result.plot = ev::plot_beta_sweep(result.points, "median error against beta", root / "beta_sweep");

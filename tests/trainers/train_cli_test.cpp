@@ -77,6 +77,31 @@ TEST(TrainCli, ATruncatedJpegStopsTrainingNamingTheFile) {
   EXPECT_THAT(r.output, HasSubstr("truncated"));
 }
 
+TEST(TrainCli, AFineTuneWithoutBackboneTakesTheInitRunsBackbone) {
+  // docs/reproducing.md fine-tunes with --init and no --backbone: the network is the init
+  // run's (here resnet18, not the default compact), from its run directory or a checkpoint.
+  TempDir tmp("train_cli");
+  const auto data = tmp.path() / "data";
+  testing::write_small_street(data, 16, 4, 64, 48);
+  const std::string common = " --data " + data.string() + " --batch 4 --resize 40 --crop 32 --iterations 2 --quiet";
+  Result r = run("train --out " + (tmp.path() / "sigma").string() + " --loss sigma --backbone resnet18" + common);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const std::string& init : {(tmp.path() / "sigma").string(),
+                                  (tmp.path() / "sigma" / "checkpoints" / "final.pt").string()}) {
+    const auto out = tmp.path() / ("geom-" + std::to_string(init.size()));
+    r = run("train --out " + out.string() + " --loss reprojection --init " + init + common);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("is a resnet18 network: training a resnet18"));
+    std::ifstream settings(out / "settings.json");
+    EXPECT_EQ(nlohmann::json::parse(settings)["backbone"], "resnet18");
+  }
+  // An explicit --backbone that disagrees is still refused.
+  r = run("train --out " + (tmp.path() / "bad").string() + " --loss reprojection --backbone compact --init " +
+          (tmp.path() / "sigma").string() + common);
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("is a resnet18 network, not compact"));
+}
+
 TEST(TrainCli, ShortRunResumeAndErrors) {
   TempDir tmp("train_cli");
   const auto data = tmp.path() / "data";

@@ -21,9 +21,12 @@ struct BetaSweepOptions {
   std::filesystem::path data, out;
   std::filesystem::path geomloss;  // the binary that runs the steps
   std::vector<double> betas;
-  // Passed to every `geomloss train` (as strings, so they reach it exactly as typed).
-  std::string backbone = "compact", norm = "l1", iterations, epochs, batch = "64", lr = "1e-4", resize = "256",
-              crop = "224", threads = "0", seed = "1";
+  // Options of `geomloss train` passed to every run as typed ("--backbone", "googlenet",
+  // "--iterations", "30000", ...; in train's order of options, which the step cache keys on):
+  // any train option but --data, --out, --loss and --beta, which
+  // the sweep sets. One of --iterations and --epochs is required. Their --threads and --device
+  // also go to each run's `geomloss eval`.
+  std::vector<std::string> train_args;
   bool force = false;
 };
 

@@ -1,0 +1,77 @@
+#include "train_options.h"
+
+namespace geomloss::apps {
+namespace {
+
+const char* const kFlags[] = {"--two-step", "--identity-intrinsics"};
+const char* const kOptions[] = {"--norm",    "--init",          "--two-step",  "--backbone",
+                                "--pretrained", "--batch",      "--lr",        "--iterations",
+                                "--epochs",  "--resize",        "--crop",      "--threads",
+                                "--workers", "--device",        "--seed",      "--points-per-image",
+                                "--identity-intrinsics", "--log-every", "--checkpoint-every", "--cache-mib"};
+
+}  // namespace
+
+void add_train_run_options(CLI::App* cmd, trainers::TrainSettings& s) {
+  cmd->add_option("--norm", s.norm, "Norm of the residuals: l1, l2, l2sq, huber[:delta], tukey[:c]")
+      ->capture_default_str();
+  cmd->add_option("--init", s.init,
+                  "Start from this run directory or checkpoint (fine-tuning; its backbone unless --backbone)");
+  cmd->add_flag("--two-step", s.two_step,
+                "With --loss reprojection: train sigma for the iterations, then fine-tune with reprojection for "
+                "as many again (paper section 4.2)");
+  cmd->add_option("--backbone", s.backbone, "googlenet, resnet18, resnet34 or compact (fast on CPUs)")
+      ->check(CLI::IsMember({"googlenet", "resnet18", "resnet34", "compact"}))
+      ->capture_default_str();
+  cmd->add_option("--pretrained", s.pretrained,
+                  "Backbone weights (scripts/export_torchvision_weights.py; docs/training.md)");
+  cmd->add_option("--batch", s.batch, "Images per batch")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--lr", s.lr, "Adam learning rate")->check(CLI::PositiveNumber)->capture_default_str();
+  auto* iterations = cmd->add_option("--iterations", s.iterations, "Iterations (per stage with --two-step)")
+                         ->check(CLI::PositiveNumber);
+  auto* epochs = cmd->add_option("--epochs", s.epochs, "Epochs, when --iterations is not given")
+                     ->check(CLI::PositiveNumber);
+  iterations->excludes(epochs);
+  cmd->add_option("--resize", s.resize, "Shortest image side after resizing (pixels)")
+      ->check(CLI::Range(32, 4096))
+      ->capture_default_str();
+  cmd->add_option("--crop", s.crop, "Square crop size (random for training, centre for evaluation)")
+      ->check(CLI::Range(32, 4096))
+      ->capture_default_str();
+  cmd->add_option("--threads", s.threads, "Threads for the network (0: all cores)")->capture_default_str();
+  cmd->add_option("--workers", s.workers, "Image decoding / augmentation threads")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  cmd->add_option("--device", s.device, "cpu, or cuda[:N] with a CUDA build of LibTorch")->capture_default_str();
+  cmd->add_option("--seed", s.seed, "Seed of the initial weights, the batch order and the crops")
+      ->capture_default_str();
+  cmd->add_option("--points-per-image", s.points_per_image,
+                  "Reprojection: visible points kept per image (deterministic subsample; 0: all)")
+      ->capture_default_str();
+  cmd->add_flag("--identity-intrinsics", s.identity_intrinsics,
+                "Reprojection with K = I (the paper's option) instead of the crop's intrinsics");
+  cmd->add_option("--log-every", s.log_every, "Iterations between log.jsonl lines (each the mean since the last)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--checkpoint-every", s.checkpoint_every, "Iterations between checkpoints")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--cache-mib", s.cache_mib, "Memory for resized images kept between epochs (MiB)")
+      ->capture_default_str();
+}
+
+std::vector<std::string> given_train_run_options(const CLI::App& cmd) {
+  std::vector<std::string> args;
+  for (const char* name : kOptions) {
+    const CLI::Option* option = cmd.get_option(name);
+    if (option->count() == 0) continue;
+    if (std::find(std::begin(kFlags), std::end(kFlags), std::string(name)) != std::end(kFlags)) {
+      args.push_back(name);
+      continue;
+    }
+    for (const std::string& value : option->results()) args.insert(args.end(), {name, value});
+  }
+  return args;
+}
+
+}  // namespace geomloss::apps

@@ -1,0 +1,24 @@
+// The options of `geomloss train` that shape a run, registered once for both commands that take
+// them: `train` itself, and `sweep-beta`, which hands every one given to each of its runs, as
+// typed (so a sweep trains with any option a single run can).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "geomloss/trainers/training.h"
+
+namespace geomloss::apps {
+
+// --norm, --init, --two-step, --backbone, --pretrained, --batch, --lr, --iterations, --epochs,
+// --resize, --crop, --threads, --workers, --device, --seed, --points-per-image,
+// --identity-intrinsics, --log-every, --checkpoint-every, --cache-mib, stored into `s`.
+void add_train_run_options(CLI::App* cmd, trainers::TrainSettings& s);
+
+// The options of add_train_run_options given on `cmd`'s command line, as "--name value"
+// (flags as "--name"), in registration order.
+std::vector<std::string> given_train_run_options(const CLI::App& cmd);
+
+}  // namespace geomloss::apps
