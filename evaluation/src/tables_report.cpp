@@ -95,9 +95,10 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
     tables.push_back({std::move(t), "loss_functions_" + table_slugs.make(scene)});
   }
   tables.push_back({scenes_table(runs, paper, options.tables), "scenes"});
+  SlugSet mean_median_slugs;  // its own names: a scene has one of each kind of table
   for (Table& t : mean_median_tables(runs, paper)) {
     const std::string scene = t.title.substr(t.title.find(": ") + 2);
-    tables.push_back({std::move(t), "mean_median_" + table_slugs.make(scene)});
+    tables.push_back({std::move(t), "mean_median_" + mean_median_slugs.make(scene)});
   }
   // The datasets the evaluations were made on, once each, beside the paper's Table 1.
   std::vector<DatasetRow> dataset_rows;

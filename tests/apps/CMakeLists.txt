@@ -21,6 +21,19 @@ if(TARGET geomloss::trainers)
   add_dependencies(apps_sweep_beta_cli_test geomloss)
 endif()
 
+# The fenced commands of docs/reproducing.md and README.md on miniature copies of the paper's
+# datasets (a few minutes on two cores).
+if(TARGET geomloss::trainers)
+  geomloss_add_test(apps_docs_commands_test SOURCES docs_commands_test.cpp
+                    LIBS geomloss::test_support geomloss::synthetic geomloss::datasets nlohmann_json::nlohmann_json
+                         opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d
+                    LABELS slow SERIAL)
+  target_include_directories(apps_docs_commands_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(apps_docs_commands_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>"
+                             GEOMLOSS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(apps_docs_commands_test geomloss)
+endif()
+
 # geomloss without LibTorch, handing train/eval/demo/sweep-beta to geomloss-torch.
 if(TARGET geomloss::trainers)
   geomloss_add_test(apps_torch_binary_cli_test SOURCES torch_binary_cli_test.cpp LIBS geomloss::test_support
