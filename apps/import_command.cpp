@@ -103,7 +103,7 @@ void add_import_command(CLI::App& app) {
                   "there and decode at its camera's size");
   cmd->add_option("--list", o->list, "bundler: list.txt (default: list.txt beside bundle.out)");
   cmd->add_option("--test-list", o->test_list,
-                  "colmap/nvm/bundler: file of test image names (the rest train)");
+                  "colmap/nvm/bundler: file of test image names, lines 'name' or 'name 0 focal' (the rest train)");
   cmd->add_option("--test-every", o->test_every,
                   "colmap/nvm/bundler: names sorted, every N-th from the first to test (0: none)")
       ->capture_default_str();

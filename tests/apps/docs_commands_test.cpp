@@ -1,6 +1,6 @@
 // The commands of docs/reproducing.md and README.md run as written: every fenced block's command
 // lines, on miniature format-faithful copies of Cambridge Landmarks, 7-Scenes and Dubrovnik 6K
-// (testing/miniatures.h), with only the overrides docs/reproducing.md lists ("How these commands
+// (geomloss/testing/miniatures.h), with only the overrides docs/reproducing.md lists ("How these commands
 // are tested"): small budgets, the CPU, random weights, small images.
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // The baseline from Lowe key files against the baseline from the photos, on real SIFT: a
 // synthetic street rendered, OpenCV SIFT written as the Dubrovnik 6K distribution writes its
-// keys (testing/miniatures.h), imported twice (with the photos; with the keys alone) and
+// keys (geomloss/testing/miniatures.h), imported twice (with the photos; with the keys alone) and
 // localised both ways. Also the key-file map's errors on hand-made files.
 #include <gtest/gtest.h>
 

@@ -4,7 +4,7 @@
 add_library(geomloss_test_support INTERFACE)
 target_include_directories(geomloss_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_features(geomloss_test_support INTERFACE cxx_std_17)
-# testing/gzip.h compresses key files as the datasets ship them.
+# geomloss/testing/gzip.h compresses key files as the datasets ship them.
 target_link_libraries(geomloss_test_support INTERFACE ZLIB::ZLIB)
 add_library(geomloss::test_support ALIAS geomloss_test_support)
 
