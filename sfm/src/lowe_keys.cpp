@@ -65,22 +65,6 @@ class FieldScanner {
   std::uint64_t line_ = 1;
 };
 
-std::string quoted(std::string_view field) {
-  std::string out = "'";
-  for (std::size_t i = 0; i < field.size() && i < 40; ++i) {
-    const unsigned char c = static_cast<unsigned char>(field[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", c);
-      out += buf;
-    }
-  }
-  if (field.size() > 40) out += "...";
-  return out + "'";
-}
-
 std::string key_name(std::uint64_t k) { return "key " + std::to_string(k) + " (0-based)"; }
 
 }  // namespace
@@ -94,11 +78,11 @@ LoweKeyFile parse_lowe_keys(std::string_view text, const std::string& path, cons
   std::string_view f;
   std::uint64_t count = 0, length = 0;
   if (!s.next(&f)) s.fail_at_end("the header 'N L' (number of keys, descriptor length)");
-  if (!parse_uint64(f, &count)) s.fail("expected the number of keys N of the header 'N L', got " + quoted(f));
+  if (!parse_uint64(f, &count)) s.fail("expected the number of keys N of the header 'N L', got " + quote_field(f));
   if (!s.next(&f)) s.fail_at_end("the descriptor length L of the header 'N L'");
   if (!parse_uint64(f, &length) || length == 0 || length > kMaxDescriptorLength) {
     s.fail("expected the descriptor length L of the header 'N L' (1 to " + std::to_string(kMaxDescriptorLength) +
-           "; 128 for SIFT), got " + quoted(f));
+           "; 128 for SIFT), got " + quote_field(f));
   }
   // The shortest key: four one-digit numbers and L one-digit values, each after one blank.
   const std::uint64_t min_key_bytes = 2 * (4 + length);
@@ -119,7 +103,7 @@ LoweKeyFile parse_lowe_keys(std::string_view text, const std::string& path, cons
         s.fail_at_end("the " + std::string(kFields[i]) + " of " + key_name(k) + " of " + std::to_string(count));
       }
       if (!parse_finite_double(f, &v[i])) {
-        s.fail(key_name(k) + ": expected the " + std::string(kFields[i]) + " (a finite number), got " + quoted(f));
+        s.fail(key_name(k) + ": expected the " + std::string(kFields[i]) + " (a finite number), got " + quote_field(f));
       }
     }
     if (!(v[2] > 0)) s.fail(key_name(k) + ": expected a positive scale, got " + format_double_g17(v[2]));
@@ -132,14 +116,14 @@ LoweKeyFile parse_lowe_keys(std::string_view text, const std::string& path, cons
       std::uint64_t value = 0;
       if (!parse_uint64(f, &value) || value > 255) {
         s.fail(key_name(k) + ": expected descriptor value " + std::to_string(d + 1) + " of " +
-               std::to_string(length) + " (an integer 0 to 255), got " + quoted(f));
+               std::to_string(length) + " (an integer 0 to 255), got " + quote_field(f));
       }
       if (options.descriptors) file.descriptors.push_back(static_cast<std::uint8_t>(value));
     }
   }
   if (s.next(&f)) {
     s.fail("expected the end of the file after " + std::to_string(count) + " keys (the header's N), got " +
-           quoted(f));
+           quote_field(f));
   }
   return file;
 }

@@ -8,11 +8,8 @@
 #include <utility>
 
 namespace geomloss::sfm {
-namespace {
 
-
-// A short, printable quote of a field for messages.
-std::string quote(std::string_view field) {
+std::string quote_field(std::string_view field) {
   std::string out = "'";
   const std::size_t n = field.size() < 40 ? field.size() : 40;
   for (std::size_t i = 0; i < n; ++i) {
@@ -28,8 +25,6 @@ std::string quote(std::string_view field) {
   if (field.size() > n) out += "...";
   return out + "'";
 }
-
-}  // namespace
 
 LineReader::LineReader(std::istream& in, std::string path) : in_(&in), path_(std::move(path)) {
   if (!in) throw FormatError(path_, "cannot read the stream (bad state before reading)");
@@ -91,7 +86,7 @@ void TextFields::expect_at_least(std::size_t n, const char* layout) const {
 }
 
 void TextFields::fail_field(std::size_t i, const std::string& expected) const {
-  fail("field " + std::to_string(i + 1) + " " + quote(fields_[i]) + ": expected " + expected);
+  fail("field " + std::to_string(i + 1) + " " + quote_field(fields_[i]) + ": expected " + expected);
 }
 
 std::uint64_t TextFields::to_uint64(std::size_t i, const char* what) const {

@@ -72,6 +72,9 @@ class TextFields {
   std::vector<std::string_view> fields_;
 };
 
+// A field quoted for a message: at most 40 bytes, unprintable ones as \xNN ("'a\x01b'").
+std::string quote_field(std::string_view field);
+
 // Small helpers the line-oriented readers share. A blank is a space or a TAB.
 bool is_blank(char c);
 bool is_blank_line(std::string_view line);
