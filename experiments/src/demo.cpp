@@ -82,7 +82,7 @@ std::vector<ev::ReportSection> findings(const std::vector<SceneEvals>& scenes, c
       "`geomloss demo{}` rendered two synthetic scenes (a street like Cambridge Landmarks, a room like "
       "7-Scenes), trained the compact PoseNet with each of the paper's losses, evaluated every run on the "
       "test sequences and ran the structure-based baseline on the same images. Numbers below are from this "
-      "run ({:.0f} s, {} of {} steps reused from an earlier run with the same commands); the paper's published numbers, where we have them, are in the scenes table "
+      "run ({:.0f} s, {} of {} steps reused from an earlier run with the same commands); the paper's published numbers are in the scenes table, "
       "marked 'reported in the paper'. Synthetic scenes are small and the networks tiny and briefly trained, "
       "so compare methods with each other, not with the paper's absolute errors.",
       quick ? " --quick" : "", total_seconds,
