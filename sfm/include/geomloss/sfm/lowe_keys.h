@@ -31,6 +31,8 @@
 
 #include <Eigen/Core>
 
+#include "geomloss/sfm/errors.h"
+
 namespace geomloss::sfm {
 
 struct LoweKey {
