@@ -15,10 +15,14 @@ add_library(geomloss_commands OBJECT
   torch_commands.cpp
   experiment_command.cpp
   sweep_beta_command.cpp
+  train_options.cpp
 )
 target_link_libraries(geomloss_commands PUBLIC geomloss::sfm geomloss::datasets geomloss::synthetic geomloss::experiments
                       geomloss::evaluation geomloss::localizer CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(geomloss_commands PRIVATE ${GEOMLOSS_WARNING_FLAGS})
+# train's run options (train_options.h) fill trainers::TrainSettings, a plain struct: its header
+# only, so `geomloss` (sweep-beta) stays free of LibTorch.
+target_include_directories(geomloss_commands PRIVATE ${PROJECT_SOURCE_DIR}/trainers/include)
 
 geomloss_add_executable(geomloss SOURCES main.cpp LIBS geomloss_commands INSTALL)
 

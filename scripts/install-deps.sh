@@ -17,6 +17,8 @@ packages=(
   dpkg-dev
   # images, features, SfM peer
   libopencv-dev colmap libsqlite3-dev sqlite3
+  # gzip-compressed SIFT key files (.key.gz)
+  zlib1g-dev
   # command line, formatting, JSON
   libcli11-dev libfmt-dev nlohmann-json3-dev
   # tests and benchmarks

@@ -38,3 +38,10 @@ geomloss_add_test(evaluation_predictions_test
   SOURCES predictions_test.cpp
   LIBS geomloss::test_support geomloss::evaluation geomloss::util)
 target_include_directories(evaluation_predictions_test PRIVATE ${EVALUATION_TEST_INCLUDES})
+
+# paper_results.json cell by cell against the paper's LaTeX (../shared/paper beside the source
+# tree; skips with a message when it is absent).
+geomloss_add_test(evaluation_paper_results_tex_test
+  SOURCES paper_results_tex_test.cpp
+  LIBS geomloss::test_support geomloss::evaluation)
+target_compile_definitions(evaluation_paper_results_tex_test PRIVATE GEOMLOSS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -12,6 +12,10 @@
 #include "trainer_test_support.h"
 #include "geomloss/testing/command.h"
 #include "geomloss/trainers/train_options.h"
+#include "geomloss/datasets/dataset.h"
+#include "geomloss/testing/files.h"
+
+#include <opencv2/imgcodecs.hpp>
 
 namespace geomloss::trainers {
 namespace {
@@ -58,6 +62,62 @@ TEST(TrainCli, TheOptionListOfPlansIsTheHelpsList) {
     listed.push_back(name);
   }
   EXPECT_EQ(listed, geomloss::trainers::train_option_names());
+}
+
+TEST(TrainCli, ATruncatedJpegStopsTrainingNamingTheFile) {
+  // The small street with its renders as JPEG photos, one of them cut to a third of its bytes
+  // (an interrupted copy): training must stop at it and name it, never train on grey rows.
+  TempDir tmp("train_cli");
+  testing::write_small_street(tmp.path() / "png", 16, 4, 64, 48);
+  const datasets::Dataset png = datasets::read_dataset(tmp.path() / "png");
+  sfm::Scene scene = png.scene;
+  std::vector<std::string> train, test;
+  for (auto& [id, image] : scene.images) {
+    const cv::Mat bgr = cv::imread((png.images_path() / image.name).string(), cv::IMREAD_COLOR);
+    image.name.replace(image.name.size() - 4, 4, ".jpg");
+    std::vector<unsigned char> jpeg;
+    cv::imencode(".jpg", bgr, jpeg);
+    geomloss::testing::write_file(tmp.path() / "photos" / image.name, std::string(jpeg.begin(), jpeg.end()));
+  }
+  for (sfm::image_t id : png.train) train.push_back(scene.images.at(id).name);
+  for (sfm::image_t id : png.test) test.push_back(scene.images.at(id).name);
+  datasets::DatasetMetadata m = png.metadata;
+  m.images_dir = (tmp.path() / "photos").string();
+  datasets::write_dataset(tmp.path() / "data", scene, train, test, m);
+  const auto cut = tmp.path() / "photos" / train[5];
+  const std::string bytes = geomloss::testing::read_file_bytes(cut);
+  geomloss::testing::write_file(cut, bytes.substr(0, bytes.size() / 3));
+
+  const Result r = run("train --data " + (tmp.path() / "data").string() + " --out " + (tmp.path() / "run").string() +
+                       " --backbone compact --batch 4 --resize 40 --crop 32 --iterations 2 --device cpu --quiet");
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(cut.string()));
+  EXPECT_THAT(r.output, HasSubstr("truncated"));
+}
+
+TEST(TrainCli, AFineTuneWithoutBackboneTakesTheInitRunsBackbone) {
+  // docs/reproducing.md fine-tunes with --init and no --backbone: the network is the init
+  // run's (here resnet18, not the default compact), from its run directory or a checkpoint.
+  TempDir tmp("train_cli");
+  const auto data = tmp.path() / "data";
+  testing::write_small_street(data, 16, 4, 64, 48);
+  const std::string common = " --data " + data.string() + " --batch 4 --resize 40 --crop 32 --iterations 2 --quiet";
+  Result r = run("train --out " + (tmp.path() / "sigma").string() + " --loss sigma --backbone resnet18" + common);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const std::string& init : {(tmp.path() / "sigma").string(),
+                                  (tmp.path() / "sigma" / "checkpoints" / "final.pt").string()}) {
+    const auto out = tmp.path() / ("geom-" + std::to_string(init.size()));
+    r = run("train --out " + out.string() + " --loss reprojection --init " + init + common);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr("is a resnet18 network: training a resnet18"));
+    std::ifstream settings(out / "settings.json");
+    EXPECT_EQ(nlohmann::json::parse(settings)["backbone"], "resnet18");
+  }
+  // An explicit --backbone that disagrees is still refused.
+  r = run("train --out " + (tmp.path() / "bad").string() + " --loss reprojection --backbone compact --init " +
+          (tmp.path() / "sigma").string() + common);
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("is a resnet18 network, not compact"));
 }
 
 TEST(TrainCli, ShortRunResumeAndErrors) {

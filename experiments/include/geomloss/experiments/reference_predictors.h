@@ -36,9 +36,10 @@ RetrievalRun run_retrieval(const datasets::Dataset& dataset, const std::string& 
 evaluation::EvalInfo retrieval_info(const datasets::Dataset& dataset, const std::string& scene,
                                     const std::string& split, const nlohmann::json& settings);
 
-// Where the baseline's map descriptors come from (localizer/map_builders.h).
-enum class MapSource { kAuto, kDatabase, kKeypoints, kTriangulate };
-MapSource parse_map_source(const std::string& name);  // auto, database, keypoints, triangulate
+// Where the baseline's map descriptors come from (localizer/map_builders.h). kKeys takes the
+// queries' features from key files too (as Active Search is evaluated on Dubrovnik 6K).
+enum class MapSource { kAuto, kDatabase, kKeypoints, kTriangulate, kKeys };
+MapSource parse_map_source(const std::string& name);  // auto, database, keypoints, triangulate, keys
 std::string map_source_name(MapSource source);
 
 struct BaselineOptions {
@@ -48,10 +49,13 @@ struct BaselineOptions {
   int threads = 0;                      // the map's SIFT (<= 0: all cores)
 };
 
-// kAuto resolved for a dataset: COLMAP's descriptors when a database is given; triangulated
-// points for synthetic datasets (their points are surface samples, not image features);
-// otherwise the SfM observations, which are feature positions, take the SIFT found there.
-MapSource resolve_map_source(const BaselineOptions& options, const datasets::Dataset& dataset);
+// kAuto resolved for a dataset: COLMAP's descriptors when a database is given; the key files
+// when the dataset has them (metadata keys_dir) and a photo of the training or the localised
+// images is missing; triangulated points for synthetic datasets (their points are surface
+// samples, not image features); otherwise the SfM observations, which are feature positions,
+// take the SIFT found there.
+MapSource resolve_map_source(const BaselineOptions& options, const datasets::Dataset& dataset,
+                             const std::string& split = "test");
 
 // Hooks for progress and notes while the baseline runs (all optional).
 struct BaselineHooks {
