@@ -31,14 +31,6 @@ std::string link_to(const fs::path& file, const fs::path& report_dir) {
   return fs::relative(file, report_dir).generic_string();
 }
 
-// A path as the report shows it: relative to the report when it lies under it.
-std::string shown_path(const std::string& path, const fs::path& report_dir) {
-  const fs::path p(path);
-  if (!p.is_absolute()) return path;
-  const fs::path rel = p.lexically_relative(report_dir);
-  return rel.empty() || *rel.begin() == ".." ? path : rel.generic_string();
-}
-
 std::string markdown_figure(const ReportFigure& f, const fs::path& dir) {
   return "### " + f.caption + "\n\n![" + f.caption + "](" + link_to(f.files.png, dir) + ")\n\n[SVG](" +
          link_to(f.files.svg, dir) + "), [gnuplot script](" + link_to(f.files.script, dir) + ")\n\n";
@@ -166,6 +158,13 @@ void write_report_index(const Report& report, const fs::path& report_dir) {
   fs::create_directories(report_dir);
   write_file(report_dir / "index.md", markdown_index(report, report_dir));
   write_file(report_dir / "index.html", html_index(report, report_dir));
+}
+
+std::string shown_path(const std::string& path, const fs::path& report_dir) {
+  const fs::path p(path);
+  if (!p.is_absolute()) return path;
+  const fs::path rel = p.lexically_relative(report_dir);
+  return rel.empty() || *rel.begin() == ".." ? path : rel.generic_string();
 }
 
 }  // namespace geomloss::evaluation

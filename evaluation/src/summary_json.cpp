@@ -25,6 +25,10 @@ const std::vector<std::string>& known_methods() {
   return methods;
 }
 
+bool is_trained_method(const std::string& method) {
+  return method == "beta" || method == "sigma" || method == "reprojection" || method == "sigma+reprojection";
+}
+
 double json_number_or_inf(const nlohmann::json& object, const std::string& key,
                           const std::string& path) {
   const auto it = object.find(key);

@@ -387,7 +387,7 @@ Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper,
           // letter would need extra packages.
           table.notes.push_back(fmt::format("{}, {}: the best of {} runs is shown, {} ({}).", scene,
                                             m->method, candidates.size(), best->method_label,
-                                            best->dir.string()));
+                                            best->shown_dir.empty() ? best->dir.string() : best->shown_dir));
         }
       }
       row.push_back(paper_scene_cell(paper, scene, m->method));

@@ -100,7 +100,12 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
                                        const TablesReportOptions& options) {
   if (eval_dirs.empty()) throw std::invalid_argument("no evaluation directories given");
   std::vector<TableRun> runs;
-  for (const fs::path& dir : eval_dirs) runs.push_back(load_table_run(dir));
+  const fs::path report_abs = fs::absolute(report_dir).lexically_normal();
+  const auto shown = [&](const fs::path& p) { return shown_path(fs::absolute(p).lexically_normal().string(), report_abs); };
+  for (const fs::path& dir : eval_dirs) {
+    runs.push_back(load_table_run(dir));
+    runs.back().shown_dir = shown(dir);
+  }
   check_one_dataset_per_scene(runs);
   const PaperResults paper = read_paper_results(options.paper_results);
   TablesReportResult result;
@@ -139,7 +144,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
     try {
       dataset_rows.push_back({datasets::dataset_name(dir), datasets::read_dataset_metadata(dir / "metadata.json")});
     } catch (const std::exception& e) {
-      result.skipped.push_back(r.dir.string() + ": not in the datasets table: " + e.what());
+      result.skipped.push_back(r.shown_dir + ": not in the datasets table: " + e.what());
     }
   }
   if (!dataset_rows.empty()) tables.push_back({datasets_table(dataset_rows, paper), "datasets"});
@@ -190,7 +195,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
     const std::string slug = plot_slugs.make(r.scene + "-" + r.method_label);
     const fs::path dataset_dir = settings_path(r.summary_json, "dataset_dir", r.dir);
     if (dataset_dir.empty()) {
-      result.skipped.push_back(r.dir.string() + ": no camera map: summary.json has no settings.dataset_dir");
+      result.skipped.push_back(r.shown_dir + ": no camera map: summary.json has no settings.dataset_dir");
     } else {
       try {
         const datasets::Dataset dataset = datasets::read_dataset(dataset_dir);
@@ -201,20 +206,23 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
         add_plot(f, result);
         report.figures.push_back({run_caption(r) + ": camera centres, top-down", f});
       } catch (const std::exception& e) {
-        result.skipped.push_back(r.dir.string() + ": no camera map: " + e.what());
+        result.skipped.push_back(r.shown_dir + ": no camera map: " + e.what());
       }
     }
     const fs::path run_dir = settings_path(r.summary_json, "run_dir", r.dir);
     if (run_dir.empty()) {
-      result.skipped.push_back(r.dir.string() + ": no training curves: summary.json has no settings.run_dir");
+      // A reference predictor has no training to draw.
+      if (is_trained_method(r.method)) {
+        result.skipped.push_back(r.shown_dir + ": no training curves: summary.json has no settings.run_dir");
+      }
     } else if (!fs::exists(run_dir / "log.jsonl")) {
-      result.skipped.push_back(r.dir.string() + ": no training curves: " +
-                               (run_dir / "log.jsonl").string() + " does not exist");
+      result.skipped.push_back(r.shown_dir + ": no training curves: " + shown(run_dir / "log.jsonl") +
+                               " does not exist");
     } else {
       const TrainingLog log = read_training_log(run_dir / "log.jsonl");
       if (log.series.empty()) {
-        result.skipped.push_back(r.dir.string() + ": no training curves: " +
-                                 (run_dir / "log.jsonl").string() + " holds no values");
+        result.skipped.push_back(r.shown_dir + ": no training curves: " + shown(run_dir / "log.jsonl") +
+                                 " holds no values");
       } else {
         const PlotFiles f = plot_training_curves(log, run_caption(r) + ": training",
                                                  report_dir / "plots" / ("training_" + slug),
@@ -223,7 +231,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
         report.figures.push_back({run_caption(r) + ": training curves", f});
         if (log.skipped_values > 0) {
           result.skipped.push_back(fmt::format("{}: {} non-finite values in the log not drawn",
-                                               (run_dir / "log.jsonl").string(), log.skipped_values));
+                                               shown(run_dir / "log.jsonl"), log.skipped_values));
         }
       }
     }

@@ -73,6 +73,16 @@ std::string percent_cell(const MethodAggregate& a) {
   return fmt::format("{:.1f} ({:.1f}-{:.1f})", 100 * a.accuracy.median, 100 * a.accuracy.min, 100 * a.accuracy.max);
 }
 
+// `command` with the paths under `root` made relative to it, so the report reads the same
+// wherever its folder is moved.
+std::string relative_to_root(std::string command, const fs::path& root) {
+  const std::string prefix = root.generic_string() + "/";
+  for (std::size_t at = command.find(prefix); at != std::string::npos; at = command.find(prefix, at)) {
+    command.erase(at, prefix.size());
+  }
+  return command;
+}
+
 }  // namespace
 
 ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
@@ -349,12 +359,15 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
   }
   report.headline = {{headline, "headline_errors"}, {accuracy, "headline_accuracy"}};
   report.preface = {about, findings, scenes, weighting, schedules};
-  ev::ReportSection step_list{"Steps, commands and timings", {}};
+  ev::ReportSection step_list{
+      "Steps, commands and timings",
+      {"Each command as run from this folder: paths inside it are relative to it (experiment.json has them as "
+       "they ran)."}};
   for (const StepRecord& r : steps.records()) {
     step_list.paragraphs.push_back(fmt::format("{}: {} `{}`", r.name,
                                                r.cached ? std::string("cached")
                                                         : fmt::format("{:.1f} s{}", r.seconds, r.resumed ? ", resumed" : ""),
-                                               r.command));
+                                               relative_to_root(r.command, at.root)));
   }
   report.appendix = {step_list};
   const ev::TablesReportResult written = ev::write_tables_report(detail_dirs, at.root, report);

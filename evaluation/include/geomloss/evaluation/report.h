@@ -48,6 +48,10 @@ struct Report {
 // read to inline it; std::runtime_error naming it otherwise).
 void write_report_index(const Report& report, const std::filesystem::path& report_dir);
 
+// A path as a report in `report_dir` shows it: relative to the report when it lies under it (so
+// the folder can be moved), else as given.
+std::string shown_path(const std::string& path, const std::filesystem::path& report_dir);
+
 // RFC 4648 base64 (with '=' padding).
 std::string base64_encode(const std::string& bytes);
 

@@ -115,6 +115,10 @@ double json_number_or_inf(const nlohmann::json& object, const std::string& key,
 // The methods summary.json's "method" may name.
 const std::vector<std::string>& known_methods();
 
+// Whether `method` is a trained network (beta, sigma, reprojection, sigma+reprojection), whose
+// evaluation has a run with training curves; the reference predictors are not.
+bool is_trained_method(const std::string& method);
+
 // The predictions beside the dataset's labels (in its original frame), in the same order.
 // std::invalid_argument for an image not in the dataset or listed twice.
 std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,

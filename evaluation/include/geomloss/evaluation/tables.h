@@ -38,6 +38,7 @@ namespace geomloss::evaluation {
 // One evaluation directory as the tables see it.
 struct TableRun {
   std::filesystem::path dir;
+  std::string shown_dir;  // how table notes name dir ("": as given); reports make it relative
   std::string scene, method, method_label;
   bool converged = true;
   std::optional<double> beta;  // settings.beta of a "beta" run
