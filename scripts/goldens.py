@@ -107,7 +107,7 @@ def roots_for(demo_dir, build_dir=None):
 
 
 HELP_COMMANDS = ["", "inspect", "convert", "import", "synth", "tables", "localize", "train",
-                 "eval", "predict", "export", "demo", "sweep-beta"]
+                 "eval", "predict", "export", "pretrain", "experiment", "demo", "sweep-beta"]
 
 
 def write_help(build_dir, out_dir):

@@ -725,23 +725,23 @@ SyntheticDataset make_street(const PresetOptions& o) {
     detail::Keyframes look;
     look.period = 7;
     look.blend = 0.5;
-    // Walkers look mostly where they go (as Cambridge's phone videos do), sometimes at the
-    // shop fronts half left or right, now and then straight across.
+    // Walkers look where they go half the time and at the shop fronts either side (or back)
+    // otherwise: the sideways views give an SfM pipeline its parallax (a walk that only looks
+    // ahead barely triangulates: COLMAP registered 17 of 40 frames of one), as Cambridge's
+    // videos pan across the facades.
     for (int k = 0; k <= static_cast<int>(duration / look.period) + 1; ++k) {
       const double u = traj.uniform();
       double base = 0;
-      if (u < 0.6) {
+      if (u < 0.5) {
         base = 0;
-      } else if (u < 0.75) {
-        base = deg(35);
-      } else if (u < 0.9) {
-        base = deg(-35);
-      } else if (u < 0.95) {
+      } else if (u < 0.7) {
         base = deg(90);
-      } else {
+      } else if (u < 0.9) {
         base = deg(-90);
+      } else {
+        base = deg(180);
       }
-      look.values.push_back(base + deg(traj.uniform(-15, 15)));
+      look.values.push_back(base + deg(traj.uniform(-25, 25)));
     }
     auto pose_at = [=](double t) {
       const double along = std::clamp(t, 0.0, duration) * speed;

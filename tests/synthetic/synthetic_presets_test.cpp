@@ -81,10 +81,10 @@ TEST(SyntheticPresets, StreetLayout) {
   EXPECT_GE(ds.scene.occluders().size(), 10u);
 }
 
-TEST(SyntheticPresets, StreetCamerasWalkAtEyeHeightLookingMostlyWhereTheyGoOnSeparatePaths) {
+TEST(SyntheticPresets, StreetCamerasWalkAtEyeHeightLookingAlongAndAcrossOnSeparatePaths) {
   const auto& ds = small_street();
   std::vector<Eigen::Vector3d> train;
-  int ahead = 0, roughly_ahead = 0, frames = 0;
+  int aligned = 0, sideways = 0, frames = 0;
   for (const auto& s : ds.sequences) {
     // The walking direction: from the sequence's first centre to its last.
     const Eigen::Vector3d walk = s.frames.back().pose.centre - s.frames.front().pose.centre;
@@ -92,16 +92,20 @@ TEST(SyntheticPresets, StreetCamerasWalkAtEyeHeightLookingMostlyWhereTheyGoOnSep
     for (const auto& f : s.frames) {
       ASSERT_GT(f.pose.centre.z(), 1.45);
       ASSERT_LT(f.pose.centre.z(), 1.8);
-      double off = std::fmod(std::abs(yaw_deg(f.pose) - heading), 360.0);
+      const double yaw = yaw_deg(f.pose);
+      double m = std::fmod(std::abs(yaw), 90.0);
+      m = std::min(m, 90.0 - m);
+      aligned += m < 30.0;
+      double off = std::fmod(std::abs(yaw - heading), 360.0);
       off = std::min(off, 360.0 - off);
-      ahead += off < 25.0;
-      roughly_ahead += off < 60.0;
+      sideways += off > 60.0 && off < 120.0;
       ++frames;
       if (!s.test) train.push_back(f.pose.centre);
     }
   }
-  EXPECT_GT(static_cast<double>(ahead) / frames, 0.45) << "mostly looking where they walk";
-  EXPECT_GT(static_cast<double>(roughly_ahead) / frames, 0.8) << "now and then half left or right, rarely across";
+  EXPECT_GT(static_cast<double>(aligned) / frames, 0.75) << "looking along or across the street";
+  // The facades either side, which give SfM its parallax (tests/synthetic/synthetic_colmap_test.cpp).
+  EXPECT_GT(static_cast<double>(sideways) / frames, 0.2) << "looking at the facades beside the walk";
   // Test frames lie on other paths: far from every training frame, except where a test path
   // crosses one of the transverse training paths.
   int near = 0, test_frames = 0;
