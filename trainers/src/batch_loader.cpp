@@ -93,9 +93,13 @@ struct BatchLoader::State {
     return image;
   }
 
+  SlotRange shard;      // this process's slots of every batch (all of them unless data-parallel)
+  bool with_points = false;  // some sample carries points: every batch gets the reprojection inputs
+
   std::vector<std::size_t> indices(std::int64_t iteration) const {
     if (options.shuffle) {
-      return training_indices(samples.size(), options.batch, options.seed, iteration);
+      const auto global = training_indices(samples.size(), options.batch, options.seed, iteration);
+      return {global.begin() + shard.begin, global.begin() + shard.end};
     }
     std::vector<std::size_t> out;
     const std::size_t begin = static_cast<std::size_t>(iteration) * options.batch;
@@ -113,8 +117,6 @@ struct BatchLoader::State {
     b.images = torch::empty({n, 3, crop, crop}, torch::kFloat32);
     b.x = torch::empty({n, 3}, torch::kFloat32);
     b.q = torch::empty({n, 4}, torch::kFloat32);
-    const bool with_points = std::any_of(b.indices.begin(), b.indices.end(),
-                                         [&](std::size_t i) { return !samples[i].points.empty(); });
     std::vector<float> points;
     std::vector<std::int64_t> offsets{0};
     std::vector<float> intrinsics;
@@ -131,8 +133,9 @@ struct BatchLoader::State {
       }
       int x0 = (image->width - crop) / 2, y0 = (image->height - crop) / 2;
       if (options.random_crop) {
+        // Keyed by the slot in the global batch, so a shard draws the crops the whole batch would.
         Stream stream(key(options.seed ^ kCropTag, static_cast<std::uint64_t>(iteration),
-                          static_cast<std::uint64_t>(k)));
+                          static_cast<std::uint64_t>(shard.begin + k)));
         x0 = static_cast<int>(stream.below(static_cast<std::uint64_t>(image->width - crop) + 1));
         y0 = static_cast<int>(stream.below(static_cast<std::uint64_t>(image->height - crop) + 1));
       }
@@ -214,6 +217,11 @@ BatchLoader::BatchLoader(std::vector<PoseSample> samples, LoaderOptions options)
     throw std::invalid_argument("BatchLoader: batch " + std::to_string(options.batch) + " is larger than the " +
                                 std::to_string(samples.size()) + " training images");
   }
+  if (options.shards > 1 && !options.shuffle) {
+    throw std::invalid_argument("BatchLoader: only training batches (shuffle) are split into shards");
+  }
+  state_->shard = options.shuffle ? batch_shard(options.batch, options.shards, options.shard) : SlotRange{0, options.batch};
+  state_->with_points = std::any_of(samples.begin(), samples.end(), [](const PoseSample& s) { return !s.points.empty(); });
   state_->samples = std::move(samples);
   state_->options = options;
   state_->cache.resize(state_->samples.size());
@@ -255,6 +263,17 @@ std::int64_t BatchLoader::batches_per_epoch() const {
 
 const std::vector<PoseSample>& BatchLoader::samples() const { return state_->samples; }
 const LoaderOptions& BatchLoader::options() const { return state_->options; }
+
+SlotRange batch_shard(int batch, int shards, int shard) {
+  if (shards < 1 || shard < 0 || shard >= shards || batch < shards) {
+    throw std::invalid_argument("batch_shard: shard " + std::to_string(shard) + " of " + std::to_string(shards) +
+                                " of a batch of " + std::to_string(batch) +
+                                " (expected 0 <= shard < shards <= batch: every rank needs at least one image)");
+  }
+  const int base = batch / shards, extra = batch % shards;
+  const int begin = shard * base + std::min(shard, extra);
+  return {begin, begin + base + (shard < extra ? 1 : 0)};
+}
 
 std::vector<std::size_t> BatchLoader::training_indices(std::size_t num_samples, int batch,
                                                        std::uint64_t seed, std::int64_t iteration) {

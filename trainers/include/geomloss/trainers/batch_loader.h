@@ -30,11 +30,25 @@ struct LoaderOptions {
   // each time they are used).
   std::size_t cache_mib = 2048;
   bool identity_intrinsics = false;  // the paper's K = I option for the reprojection loss
+  // Data-parallel training: `batch` is the global batch and this process builds only shard
+  // `shard` of `shards` of its slots (batch_shard). Crops stay keyed by the global slot, so the
+  // shards of all ranks together are exactly the global batch.
+  int shard = 0;
+  int shards = 1;
 };
+
+// The slots [begin, end) of a global batch that shard `shard` of `shards` holds: contiguous,
+// in rank order, sizes differing by at most one (the first batch % shards shards hold one
+// more). std::invalid_argument unless 0 <= shard < shards <= batch.
+struct SlotRange {
+  int begin = 0, end = 0;
+  int size() const { return end - begin; }
+};
+SlotRange batch_shard(int batch, int shards, int shard);
 
 struct Batch {
   std::int64_t iteration = 0;
-  std::vector<std::size_t> indices;  // into the sample list
+  std::vector<std::size_t> indices;  // into the sample list (this shard's slots only)
   torch::Tensor images;              // [B, 3, crop, crop] float32
   torch::Tensor x;                   // [B, 3] float32, label frame
   torch::Tensor q;                   // [B, 4] float32
