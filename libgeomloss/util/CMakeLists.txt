@@ -1,4 +1,4 @@
-# parallel_for.h and hashing.h are header-only; subprocess.cpp is the one compiled file.
+# parallel_for.h and hashing.h are header-only; subprocess.cpp and launcher.cpp are compiled.
 geomloss_add_library(util STATIC
-  SOURCES src/subprocess.cpp
+  SOURCES src/subprocess.cpp src/launcher.cpp
   PUBLIC Threads::Threads)

@@ -8,6 +8,9 @@ endforeach()
 
 # The small helpers (libgeomloss/util).
 geomloss_add_test(util_test SOURCES util_test.cpp LIBS geomloss::test_support geomloss::util LABELS core)
+# Child processes that fail together (`geomloss launch`), on /bin/sh children; its own binary
+# because it blocks signals process-wide.
+geomloss_add_test(util_launcher_test SOURCES launcher_test.cpp LIBS geomloss::util LABELS core)
 
 add_subdirectory(ceres)
 if(GEOMLOSS_WITH_TORCH)
