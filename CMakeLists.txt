@@ -29,6 +29,9 @@ if(GEOMLOSS_WITH_TORCH)
   # LibTorch's at::parallel_for templates compile into our own files and need -fopenmp to run
   # on more than one thread; Debian's LibTorch uses GCC's libgomp, which -fopenmp links.
   find_package(OpenMP REQUIRED COMPONENTS CXX)
+  # Data-parallel training (trainers/src/distributed.cpp) builds c10d's ProcessGroupGloo, whose
+  # header includes Gloo's (libgloo-dev). Without them `geomloss train` runs on one process only.
+  find_package(Gloo CONFIG QUIET)
 endif()
 if(GEOMLOSS_BUILD_TESTS)
   find_package(GTest REQUIRED)

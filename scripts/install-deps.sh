@@ -11,6 +11,8 @@ packages=(
   libeigen3-dev libceres-dev libgoogle-glog-dev
   # deep learning (LibTorch for C++, python3-torch for interop tests and weight export)
   libtorch-dev python3-torch python3-torchvision
+  # data-parallel training: c10d's Gloo process group builds against Gloo's headers
+  libgloo-dev
   # images, features, SfM peer
   libopencv-dev colmap libsqlite3-dev sqlite3
   # command line, formatting, JSON

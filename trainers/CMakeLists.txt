@@ -14,7 +14,16 @@ geomloss_add_library(trainers STATIC
     src/prediction.cpp
     src/memory.cpp
     src/pretraining.cpp
+    src/distributed.cpp
+    src/data_parallel.cpp
   PUBLIC geomloss::torch geomloss::datasets nlohmann_json::nlohmann_json ${TORCH_LIBRARIES}
   PRIVATE geomloss::util opencv_core opencv_imgproc opencv_imgcodecs OpenMP::OpenMP_CXX
   PRIVATE_INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(geomloss_trainers SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# c10d's Gloo process group for data-parallel training: its headers need USE_C10D_GLOO (and
+# Gloo's own headers), set for the one file that includes them.
+if(TARGET gloo)
+  set_source_files_properties(src/distributed.cpp PROPERTIES COMPILE_DEFINITIONS "USE_C10D_GLOO;GEOMLOSS_WITH_GLOO")
+  target_link_libraries(geomloss_trainers PRIVATE gloo)
+endif()

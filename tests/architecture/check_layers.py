@@ -42,8 +42,15 @@ EXTERNAL = {
     "sqlite3.h": {"localizer"},
     "CLI": {"apps"},
 }
+# Third-party headers by path prefix, narrower than their first component's entry above.
+EXTERNAL_PREFIXES = {
+    # c10d (data-parallel training): its Gloo process group needs USE_C10D_GLOO and Gloo's own
+    # headers (libgloo-dev), which CMake gives the trainers alone (trainers/src/distributed.cpp).
+    "torch/csrc/distributed/": {"trainers"},
+}
 # Link names of third-party libraries a module may link (substring match on the token).
 EXTERNAL_LINKS = {
+    "gloo": {"trainers"},  # c10d's Gloo process group, as above
     "opencv_": {"datasets", "synthetic", "trainers", "localizer"},
     "TORCH_LIBRARIES": {"torch", "trainers"},
     "Ceres::ceres": {"ceres", "localizer"},
@@ -55,6 +62,7 @@ RETIRED = ["sfm_io"]  # module folders that no longer exist
 # src/base/..., Ceres' examples/..., library headers, the shared folder beside the project).
 EXTERNAL_DOCS = {"src", "ceres", "torch", "ATen", "c10", "opencv2", "Eigen", "nlohmann", "fmt", "CLI", "gtest",
                  "gmock", "benchmark", "rapidcheck", "..", "usr", "proc", "sys", "tmp", "pybind11", "torchvision",
+                 "arpa", "netinet",  # POSIX socket headers
                  "csrc", "include",
                  "demo-out", "build", "out"}  # what the build and the demo write
 
@@ -120,7 +128,11 @@ def check_includes(root, problems):
                         problems.append(f"{rel}:{n}: includes {header} across modules by a relative path")
                     continue
                 first = header.split("/")[0]
-                if first in EXTERNAL and module not in EXTERNAL[first]:
+                narrower = [users for prefix, users in EXTERNAL_PREFIXES.items() if header.startswith(prefix)]
+                if narrower and module not in narrower[0]:
+                    problems.append(f"{rel}:{n}: {module} includes <{header}>; it is for "
+                                    f"{', '.join(sorted(narrower[0]))} only")
+                elif first in EXTERNAL and module not in EXTERNAL[first]:
                     problems.append(f"{rel}:{n}: {module} includes <{header}>; {first} is for "
                                     f"{', '.join(sorted(EXTERNAL[first]))} only")
 

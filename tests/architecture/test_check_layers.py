@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """check_layers.py must pass on the tree and fail on each planted violation: an upward include,
-an upward link, OpenCV in sfm/, a find_package or warning flag outside the top CMakeLists, a
+an upward link, OpenCV in sfm/, c10d outside the trainers, a find_package or warning flag outside the top CMakeLists, a
 reference to a file that does not exist, an issue number in a comment."""
 import os
 import shutil
@@ -41,6 +41,9 @@ PLANTS = [
     ("a reference to a missing file", "trainers/src/training.cpp", "\n// See docs/no_such_page.md.\n",
      "refers to docs/no_such_page.md, which does not exist"),
     ("an issue number", "evaluation/src/tables.cpp", "\n// Added for issue #14.\n", "an issue number in code"),
+    ("c10d outside the trainers", "experiments/src/run_evaluation.cpp",
+     "\n#include <torch/csrc/distributed/c10d/TCPStore.hpp>\n",
+     "experiments includes <torch/csrc/distributed/c10d/TCPStore.hpp>; it is for trainers only"),
 ]
 
 

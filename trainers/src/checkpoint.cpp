@@ -5,6 +5,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 
@@ -76,12 +77,15 @@ void save_checkpoint(const std::filesystem::path& file, PoseNetImpl& model,
   write_file_durably(file, bytes.str());
 }
 
-CheckpointState load_checkpoint(const std::filesystem::path& file, PoseNetImpl& model,
-                                torch::optim::Optimizer* optimizer, bool restore_rng) {
+namespace {
+
+CheckpointState load_archive(const std::function<void(torch::serialize::InputArchive&)>& open,
+                             const std::string& name, PoseNetImpl& model, torch::optim::Optimizer* optimizer,
+                             bool restore_rng) {
   CheckpointState state;
   try {
     torch::serialize::InputArchive archive;
-    archive.load_from(file.string());
+    open(archive);
     torch::serialize::InputArchive model_archive;
     archive.read("model", model_archive);
     model.load(model_archive);
@@ -108,9 +112,27 @@ CheckpointState load_checkpoint(const std::filesystem::path& file, PoseNetImpl& 
       gen.set_state(rng);
     }
   } catch (const c10::Error& e) {
-    throw std::runtime_error(file.string() + ": not a checkpoint of this network (" + e.msg() + ")");
+    throw std::runtime_error(name + ": not a checkpoint of this network (" + e.msg() + ")");
   }
   return state;
+}
+
+}  // namespace
+
+CheckpointState load_checkpoint(const std::filesystem::path& file, PoseNetImpl& model,
+                                torch::optim::Optimizer* optimizer, bool restore_rng) {
+  return load_archive([&](torch::serialize::InputArchive& a) { a.load_from(file.string()); }, file.string(), model,
+                      optimizer, restore_rng);
+}
+
+CheckpointState load_checkpoint_bytes(const std::string& bytes, const std::string& name, PoseNetImpl& model,
+                                      torch::optim::Optimizer* optimizer, bool restore_rng) {
+  return load_archive(
+      [&](torch::serialize::InputArchive& a) {
+        std::istringstream in(bytes);
+        a.load_from(in);
+      },
+      name, model, optimizer, restore_rng);
 }
 
 std::string checkpoint_settings(const std::filesystem::path& file) {

@@ -4,12 +4,14 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include <torch/cuda.h>
+#include <torch/nn/modules/batchnorm.h>
 #include <torch/optim/adam.h>
 #include <torch/utils.h>
 
@@ -19,9 +21,12 @@
 #include "geomloss/torch/ops.h"
 #include "geomloss/trainers/checkpoint.h"
 #include "geomloss/trainers/batch_loader.h"
+#include "geomloss/trainers/data_parallel.h"
+#include "geomloss/trainers/distributed.h"
 #include "geomloss/trainers/image_preparation.h"
 #include "geomloss/trainers/memory.h"
 #include "geomloss/trainers/posenet.h"
+#include "geomloss/util/hashing.h"
 #include "run_files.h"
 
 namespace geomloss::trainers {
@@ -90,6 +95,7 @@ nlohmann::json TrainSettings::to_json() const {
           {"points_per_image", points_per_image},
           {"identity_intrinsics", identity_intrinsics},
           {"margin", margin},
+          {"freeze_batch_norm", freeze_batch_norm},
           {"log_every", log_every},
           {"checkpoint_every", checkpoint_every},
           {"cache_mib", cache_mib},
@@ -130,6 +136,7 @@ TrainSettings TrainSettings::from_json(const nlohmann::json& j) {
   s.points_per_image = j.value("points_per_image", s.points_per_image);
   s.identity_intrinsics = j.value("identity_intrinsics", s.identity_intrinsics);
   s.margin = j.value("margin", s.margin);
+  s.freeze_batch_norm = j.value("freeze_batch_norm", s.freeze_batch_norm);
   s.log_every = j.value("log_every", s.log_every);
   s.checkpoint_every = j.value("checkpoint_every", s.checkpoint_every);
   s.cache_mib = j.value("cache_mib", s.cache_mib);
@@ -196,42 +203,100 @@ torch::Device pick_device(const std::string& name) {
   return torch::Device(name);
 }
 
-struct StepLosses {
-  torch::Tensor loss;  // with graph
-  double value = 0, loss_x = 0, loss_q = 0, loss_reprojection = 0, points_used = 0;
+// One rank's share of a step's loss. The loss of the whole batch is the sum of the ranks'
+// numerators over the sum of their counts (beta and sigma: the images; reprojection: the
+// images that still use at least one point, a number that depends on the data), so ranks
+// that split a batch compute the single-process loss; with one process the sums are these.
+struct LocalLoss {
+  torch::Tensor numerator;               // with graph
+  double count = 0;
+  torch::Tensor loss_x_sum, loss_q_sum;  // 0-dim, over this rank's images
+  double images = 0, points_used = 0, points_total = 0;
 };
 
-// The stage's loss on one batch, from the libgeomloss ops (CPU kernels: the network's
+// The stage's loss terms on one batch, from the libgeomloss ops (CPU kernels: the network's
 // outputs come to the CPU, and autograd carries the gradient back to the device).
-StepLosses stage_loss(LossKind loss, const TrainSettings& s, const PoseOutput& out, const Batch& b,
-                      torch_ops::HomoscedasticWeighting& weighting) {
+LocalLoss local_loss(LossKind loss, const TrainSettings& s, const PoseOutput& out, const Batch& b,
+                     torch_ops::HomoscedasticWeighting& weighting) {
   const auto x = out.x.to(torch::kCPU);
   const auto q = out.q.to(torch::kCPU);
-  StepLosses r;
+  LocalLoss r;
+  r.images = static_cast<double>(x.size(0));
+  r.count = r.images;
   switch (loss) {
     case LossKind::kBeta:
-      r.loss = torch_ops::beta_loss(x, q, b.x, b.q, s.beta, s.norm).mean();
+      r.numerator = torch_ops::beta_loss(x, q, b.x, b.q, s.beta, s.norm).sum();
       break;
     case LossKind::kSigma:
-      r.loss = weighting->forward(x, q, b.x, b.q);
+      r.numerator = weighting->per_sample(x, q, b.x, b.q).sum();
       break;
     case LossKind::kReprojection: {
       auto [per_image, count] = torch_ops::reprojection_loss(
           x, q, b.x, b.q, b.points, b.offsets, b.intrinsics, b.image_bounds, s.norm, s.margin);
       // The mean over images that use at least one point: images whose points all left the
       // view give 0 and must not dilute the others.
-      const auto used_images = (count > 0).sum().clamp_min(1).to(per_image.dtype());
-      r.loss = per_image.sum() / used_images;
-      const double total_points = static_cast<double>(b.points.size(0));
-      r.points_used = total_points > 0 ? count.sum().item<double>() / total_points : 0.0;
+      r.numerator = per_image.sum();
+      r.count = (count > 0).sum().item<double>();
+      r.points_used = count.sum().item<double>();
+      r.points_total = static_cast<double>(b.points.size(0));
       break;
     }
   }
-  r.value = r.loss.item<double>();
-  if (loss == LossKind::kReprojection) r.loss_reprojection = r.value;
   torch::NoGradGuard no_grad;
-  r.loss_x = torch_ops::position_loss(x, b.x, s.norm).mean().item<double>();
-  r.loss_q = torch_ops::orientation_loss(q, b.q, s.norm).mean().item<double>();
+  r.loss_x_sum = torch_ops::position_loss(x, b.x, s.norm).sum();
+  r.loss_q_sum = torch_ops::orientation_loss(q, b.q, s.norm).sum();
+  return r;
+}
+
+struct StepLosses {
+  torch::Tensor loss;  // with graph: this rank's numerator over the global count
+  double value = 0, loss_x = 0, loss_q = 0, loss_reprojection = 0, points_used = 0;
+  std::vector<int> nonfinite_ranks;  // data-parallel: the ranks whose loss was not finite
+};
+
+// The step's loss of one process (`poisoned`: TrainHooks::poison_iteration).
+StepLosses single_process_loss(LossKind loss, const LocalLoss& l, bool poisoned) {
+  StepLosses r;
+  r.loss = l.numerator / std::max(1.0, l.count);
+  r.value = poisoned ? std::numeric_limits<double>::quiet_NaN() : r.loss.item<double>();
+  if (loss == LossKind::kReprojection) r.loss_reprojection = r.value;
+  r.loss_x = (l.loss_x_sum / l.images).item<double>();
+  r.loss_q = (l.loss_q_sum / l.images).item<double>();
+  r.points_used = l.points_total > 0 ? l.points_used / l.points_total : 0.0;
+  return r;
+}
+
+// The step's loss over all ranks: one all-reduce of the terms (and of which ranks saw a
+// non-finite loss, so that every rank stops at the same step).
+StepLosses data_parallel_loss(LossKind loss, const LocalLoss& l, bool poisoned, Communicator& comm) {
+  enum { kNumerator, kCount, kLossX, kLossQ, kImages, kPointsUsed, kPointsTotal, kFlags };
+  const int n = comm.world_size();
+  torch::Tensor terms = torch::zeros({kFlags + n}, torch::kFloat64);
+  {
+    auto t = terms.accessor<double, 1>();
+    t[kNumerator] = l.numerator.item<double>();
+    t[kCount] = l.count;
+    t[kLossX] = l.loss_x_sum.item<double>();
+    t[kLossQ] = l.loss_q_sum.item<double>();
+    t[kImages] = l.images;
+    t[kPointsUsed] = l.points_used;
+    t[kPointsTotal] = l.points_total;
+    t[kFlags + comm.rank()] = poisoned || !std::isfinite(t[kNumerator]) ? 1.0 : 0.0;
+  }
+  comm.all_reduce_sum(terms);
+  auto t = terms.accessor<double, 1>();
+  StepLosses r;
+  const double count = std::max(1.0, t[kCount]);
+  r.loss = l.numerator / count;
+  r.value = t[kNumerator] / count;
+  for (int k = 0; k < n; ++k) {
+    if (t[kFlags + k] != 0) r.nonfinite_ranks.push_back(k);
+  }
+  if (!r.nonfinite_ranks.empty()) r.value = std::numeric_limits<double>::quiet_NaN();
+  if (loss == LossKind::kReprojection) r.loss_reprojection = r.value;
+  r.loss_x = t[kLossX] / t[kImages];
+  r.loss_q = t[kLossQ] / t[kImages];
+  r.points_used = t[kPointsTotal] > 0 ? t[kPointsUsed] / t[kPointsTotal] : 0.0;
   return r;
 }
 
@@ -239,6 +304,7 @@ StepLosses stage_loss(LossKind loss, const TrainSettings& s, const PoseOutput& o
 struct Window {
   std::int64_t steps = 0;
   double loss = 0, loss_x = 0, loss_q = 0, loss_reprojection = 0, points_used = 0;
+  double allreduce_s = 0;  // data-parallel: the gradient all-reduces
   Clock::time_point start = Clock::now();
   void add(const StepLosses& l) {
     ++steps;
@@ -298,6 +364,61 @@ TrainSettings effective_settings(const TrainSettings& given, bool resume) {
   return stored;
 }
 
+// The settings every rank of a data-parallel run trains with. Rank 0 decides them as one
+// process would (a resume reads its run directory); the others take rank 0's when resuming
+// (their own run directory may not exist on their machine), else keep their own, which
+// agree_on_settings then compares with rank 0's.
+TrainSettings distributed_settings(const TrainSettings& given, bool resume, Communicator& comm) {
+  TrainSettings mine = comm.rank() == 0 ? effective_settings(given, resume) : given;
+  const nlohmann::json decided = {{"resume", resume}, {"settings", mine.to_json()}};
+  const nlohmann::json rank0 = nlohmann::json::parse(comm.broadcast_bytes(comm.rank() == 0 ? decided.dump() : ""));
+  if (comm.rank() == 0 || !resume || !rank0["resume"].get<bool>()) return mine;
+  TrainSettings s = TrainSettings::from_json(rank0["settings"]);
+  s.out = given.out;
+  s.threads = given.threads;
+  s.workers = given.workers;
+  s.device = given.device;
+  s.allow_other_dataset = given.allow_other_dataset;
+  return s;
+}
+
+// Throws on every rank when the ranks' settings differ in anything but where their files
+// are and how many threads and which device they use, naming each difference.
+void agree_on_settings(const TrainSettings& settings, bool resume, Communicator& comm) {
+  nlohmann::json mine = settings.to_json();
+  for (const char* local : {"data", "out", "threads", "workers", "device"}) mine.erase(local);
+  mine["resume"] = resume;
+  const std::vector<std::string> all = comm.all_gather_text(mine.dump());
+  const nlohmann::json rank0 = nlohmann::json::parse(all[0]);
+  std::ostringstream differences;
+  std::size_t n = 0;
+  for (int k = 1; k < comm.world_size(); ++k) {
+    const nlohmann::json other = nlohmann::json::parse(all[static_cast<std::size_t>(k)]);
+    for (const auto& [name, value] : rank0.items()) {
+      const nlohmann::json theirs = other.contains(name) ? other[name] : nlohmann::json();
+      if (theirs == value) continue;
+      differences << (n++ > 0 ? "; " : "") << "rank " << k << " has " << name << " = " << theirs.dump()
+                  << ", rank 0 " << value.dump();
+    }
+  }
+  if (n > 0) {
+    throw std::runtime_error("the ranks of this data-parallel run disagree: " + differences.str() +
+                             " (start every rank with the same options and the same dataset)");
+  }
+}
+
+// Intra-op threads when --threads is 0: all cores for one process; a rank of a data-parallel
+// run takes OMP_NUM_THREADS (torchrun and `geomloss launch` set it) or its share of the cores.
+int default_threads(const Communicator* comm) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (comm == nullptr) return cores;
+  if (const char* omp = std::getenv("OMP_NUM_THREADS")) {
+    const int n = std::atoi(omp);
+    if (n > 0) return n;
+  }
+  return std::max(1, cores / std::max(1, comm->options().local_world_size));
+}
+
 // The plateau test of --until-converged: an exponential mean of the logged losses (weight
 // kNewest for the newest line) and the last iteration that improved its best value by the
 // relative min_improvement.
@@ -337,20 +458,40 @@ void check_same_dataset(const TrainSettings& settings, const std::string& networ
                            " (other images, labels or split); pass --allow-other-dataset to use it anyway");
 }
 
+// " on rank 1" / " on ranks 0, 1" for a data-parallel message, "" otherwise.
+std::string ranks_named(const std::vector<int>& ranks) {
+  if (ranks.empty()) return "";
+  std::string s = ranks.size() == 1 ? " on rank " : " on ranks ";
+  for (std::size_t i = 0; i < ranks.size(); ++i) s += (i > 0 ? ", " : "") + std::to_string(ranks[i]);
+  return s;
+}
+
+// Batch norm layers in evaluation mode: they normalise with their running statistics and do
+// not update them (TrainSettings::freeze_batch_norm).
+void freeze_batch_norm(torch::nn::Module& model) {
+  for (const auto& m : model.modules(/*include_self=*/false)) {
+    if (dynamic_cast<torch::nn::BatchNorm2dImpl*>(m.get()) != nullptr) m->eval();
+  }
+}
+
 // One run of train(): everything set up before the first step, then the stages.
 class TrainingRun {
  public:
-  TrainingRun(TrainSettings settings, bool resume, const TrainHooks& hooks)
-      : settings_(std::move(settings)), resume_(resume), hooks_(hooks), run_dir_(settings_.out),
-        checkpoints_(run_dir_ / "checkpoints"), latest_(checkpoints_ / "latest.pt") {
+  // comm: this process's rank of a data-parallel run, or nullptr for one process.
+  TrainingRun(TrainSettings settings, bool resume, const TrainHooks& hooks, Communicator* comm)
+      : settings_(std::move(settings)), resume_(resume), hooks_(hooks), comm_(comm),
+        lead_(comm == nullptr || comm->rank() == 0), run_dir_(settings_.out), checkpoints_(run_dir_ / "checkpoints"),
+        latest_(checkpoints_ / "latest.pt") {
     validate(settings_);
     retain_freed_memory();
-    torch::set_num_threads(settings_.threads > 0 ? settings_.threads
-                                                 : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-    device_ = pick_device(settings_.device);
+    torch::set_num_threads(settings_.threads > 0 ? settings_.threads : default_threads(comm_));
+    device_ = pick_device(comm_ != nullptr && settings_.device == "cuda"
+                              ? "cuda:" + std::to_string(comm_->options().local_rank)
+                              : settings_.device);
     stages_ = settings_.two_step ? std::vector<LossKind>{LossKind::kSigma, LossKind::kReprojection}
                                  : std::vector<LossKind>{settings_.loss};
     make_loader();
+    if (comm_) agree_on_settings(settings_, resume_, *comm_);
     torch::manual_seed(settings_.seed);
     model_ = PoseNet(parse_backbone(settings_.backbone));
     weighting_ = torch_ops::HomoscedasticWeighting(
@@ -358,13 +499,22 @@ class TrainingRun {
     settings_json_ = settings_.to_json().dump();
     if (resume_) {
       locate_resume_point();
-    } else {
+    } else if (lead_) {
       std::filesystem::create_directories(checkpoints_);
       initialise_weights();
       detail::write_json_file(run_dir_ / "settings.json", settings_.to_json());
     }
+    if (comm_) {
+      // Every rank starts from rank 0's weights (its --pretrained and --init files), and
+      // draws its own dropout masks from there on.
+      if (!resume_) broadcast_from_rank0(*comm_, state_tensors());
+      if (!lead_) {
+        torch::manual_seed(util::splitmix64(settings_.seed ^ util::splitmix64(static_cast<std::uint64_t>(comm_->rank()) +
+                                                                               static_cast<std::uint64_t>(start_iteration_))));
+      }
+    }
     model_->place(device_);
-    log_ = std::make_unique<detail::JsonlLog>(run_dir_ / "log.jsonl", resume_ ? start_iteration_ : -1);
+    if (lead_) log_ = std::make_unique<detail::JsonlLog>(run_dir_ / "log.jsonl", resume_ ? start_iteration_ : -1);
   }
 
   TrainResult run() {
@@ -385,15 +535,43 @@ class TrainingRun {
     result.seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
     if (result.status != RunStatus::kDiverged) {
       result.final_checkpoint = checkpoints_ / "final.pt";
-      std::filesystem::copy_file(latest_, result.final_checkpoint, std::filesystem::copy_options::overwrite_existing);
+      if (lead_) {
+        std::filesystem::copy_file(latest_, result.final_checkpoint, std::filesystem::copy_options::overwrite_existing);
+      }
     }
-    write_summary(result);
+    if (lead_) write_summary(result);
     return result;
   }
 
  private:
+  // Notes come from rank 0 only: the other ranks would repeat them.
   void note(const std::string& m) const {
-    if (hooks_.message) hooks_.message(m);
+    if (hooks_.message && lead_) hooks_.message(m);
+  }
+
+  // What rank 0 broadcasts to start every rank alike: the weights, the batch norm statistics
+  // and the log variances.
+  std::vector<torch::Tensor> state_tensors() const {
+    std::vector<torch::Tensor> t = model_->parameters();
+    for (const auto& b : model_->buffers()) t.push_back(b);
+    t.push_back(weighting_->s_x);
+    t.push_back(weighting_->s_q);
+    return t;
+  }
+
+  // Rank 0's decision (a stopping rule that reads rank 0's log) on every rank.
+  bool rank0_decides(bool decision) const {
+    if (!comm_) return decision;
+    std::vector<torch::Tensor> flag{torch::tensor({decision ? 1 : 0}, torch::kInt32)};
+    comm_->broadcast(flag);
+    return flag[0].item<int>() != 0;
+  }
+
+  // checkpoints/latest.pt into the model (and the optimiser): from the file, or for a
+  // data-parallel run from the bytes rank 0 read and broadcast (locate_resume_point).
+  CheckpointState load_latest(torch::optim::Optimizer* optimizer, bool restore_rng) {
+    if (comm_) return load_checkpoint_bytes(latest_bytes_, latest_.string(), *model_, optimizer, restore_rng);
+    return load_checkpoint(latest_, *model_, optimizer, restore_rng);
   }
 
   void make_loader() {
@@ -411,8 +589,17 @@ class TrainingRun {
            " training images: using batch " + std::to_string(samples.size()));
       settings_.batch = static_cast<int>(samples.size());
     }
+    if (comm_ && settings_.batch < comm_->world_size()) {
+      throw std::invalid_argument("--batch " + std::to_string(settings_.batch) + " is the global batch of " +
+                                  std::to_string(comm_->world_size()) +
+                                  " ranks: it must be at least the number of ranks");
+    }
     LoaderOptions lo;
     lo.batch = settings_.batch;
+    if (comm_) {
+      lo.shard = comm_->rank();
+      lo.shards = comm_->world_size();
+    }
     lo.resize = settings_.resize;
     lo.crop = settings_.crop;
     lo.random_crop = true;
@@ -433,8 +620,19 @@ class TrainingRun {
 
   // Where a resumed run continues: the latest checkpoint's iteration and stage.
   void locate_resume_point() {
-    if (!std::filesystem::exists(latest_)) throw std::runtime_error(latest_.string() + ": no checkpoint to resume from");
-    const CheckpointState st = load_checkpoint(latest_, *model_, nullptr, true);
+    if (lead_ && !std::filesystem::exists(latest_)) {
+      throw std::runtime_error(latest_.string() + ": no checkpoint to resume from");
+    }
+    if (comm_) {
+      std::string bytes;
+      if (lead_) {
+        std::ifstream in(latest_, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        if (!in) throw std::runtime_error(latest_.string() + ": cannot read");
+      }
+      latest_bytes_ = comm_->broadcast_bytes(bytes);
+    }
+    const CheckpointState st = load_latest(nullptr, true);
     start_iteration_ = st.iteration;
     start_stage_ = static_cast<std::size_t>(st.stage);
     if (start_iteration_ >= stage_begin_[start_stage_ + 1]) ++start_stage_;
@@ -465,15 +663,22 @@ class TrainingRun {
   }
 
   // The log line of the steps since the last one.
-  nlohmann::json log_entry(LossKind loss, std::int64_t finished, const Window& window, std::int64_t batch_size) const {
+  nlohmann::json log_entry(LossKind loss, std::int64_t finished, const Window& window) const {
     const double secs = std::chrono::duration<double>(Clock::now() - window.start).count();
     const double n = static_cast<double>(window.steps);
+    const double images_per_s = secs > 0 ? n * settings_.batch / secs : 0.0;  // of the global batch
     nlohmann::json e = {{"iteration", finished},
                         {"loss", window.loss / n},
                         {"loss_x", window.loss_x / n},
                         {"loss_q", window.loss_q / n},
                         {"lr", settings_.lr},
-                        {"images_per_s", secs > 0 ? n * batch_size / secs : 0.0}};
+                        {"images_per_s", images_per_s}};
+    if (comm_) {
+      e["world_size"] = comm_->world_size();
+      e["images_per_s_per_rank"] = images_per_s / comm_->world_size();
+      e["allreduce_ms"] = 1000 * window.allreduce_s / n;
+      e["allreduce_bytes"] = allreduce_bytes_;
+    }
     if (loss == LossKind::kReprojection) {
       e["loss_reprojection"] = window.loss_reprojection / n;
       e["points_used"] = window.points_used / n;
@@ -486,7 +691,7 @@ class TrainingRun {
     return e;
   }
 
-  void report_progress(LossKind loss, std::int64_t finished, const nlohmann::json& e, std::int64_t batch_size) const {
+  void report_progress(LossKind loss, std::int64_t finished, const nlohmann::json& e) const {
     if (!hooks_.progress) return;
     TrainProgress p;
     p.stage = loss_name(loss);
@@ -497,7 +702,7 @@ class TrainingRun {
     p.s_x = weighting_->s_x.item<double>();
     p.s_q = weighting_->s_q.item<double>();
     p.images_per_s = e["images_per_s"].get<double>();
-    const double rate = p.images_per_s / batch_size;  // iterations per second
+    const double rate = p.images_per_s / settings_.batch;  // iterations per second
     p.eta_s = rate > 0 ? (total_iterations_ - finished) / rate : 0.0;
     hooks_.progress(p);
   }
@@ -511,21 +716,34 @@ class TrainingRun {
     torch::optim::Adam optimizer = make_optimizer(loss);
     std::int64_t it = stage_begin;
     if (resume_ && si == start_stage_ && start_iteration_ > stage_begin) {
-      const CheckpointState st = load_checkpoint(latest_, *model_, &optimizer, true);
+      const CheckpointState st = load_latest(&optimizer, true);
       model_->place(device_);  // loading replaced the parameters' data, layout included
       torch::NoGradGuard no_grad;
       weighting_->s_x.fill_(st.s_x);
       weighting_->s_q.fill_(st.s_q);
       it = st.iteration;
     }
+    // Over every parameter Adam steps (s_x and s_q included in a sigma stage).
+    std::unique_ptr<GradientReducer> reducer;
+    if (comm_) {
+      std::vector<torch::Tensor> stepped;
+      for (const auto& group : optimizer.param_groups()) {
+        for (const auto& p : group.params()) stepped.push_back(p);
+      }
+      reducer = std::make_unique<GradientReducer>(*comm_, stepped);
+      allreduce_bytes_ = reducer->bytes_per_step();
+    }
     auto save = [&](const std::filesystem::path& file, std::int64_t iteration) {
+      if (!lead_) return;
       save_checkpoint(file, *model_, &optimizer,
                       {iteration, static_cast<std::int64_t>(si), settings_json_, weighting_->s_x.item<double>(),
                        weighting_->s_q.item<double>()});
     };
     StageResult stage;
     stage.loss = loss_name(loss);
-    std::vector<nlohmann::json> stage_log = log_->entries_of_stage(stage.loss, stage_begin);
+    // Rank 0's log only: the other ranks have no run directory to read.
+    std::vector<nlohmann::json> stage_log =
+        log_ ? log_->entries_of_stage(stage.loss, stage_begin) : std::vector<nlohmann::json>{};
     const bool from_init = si > 0 || !settings_.init.empty() || !settings_.pretrained.empty();
     const auto stage_start = Clock::now();
     const std::int64_t stage_first = it;
@@ -534,32 +752,42 @@ class TrainingRun {
     bool converged_early = false;
     Window window;
     model_->train();
+    if (settings_.freeze_batch_norm) freeze_batch_norm(*model_);
     for (; it < stage_end; ++it) {
       const Batch b = loader_->get(it);
+      // As DistributedDataParallel's broadcast_buffers: rank 0's running statistics.
+      if (comm_) broadcast_from_rank0(*comm_, model_->buffers());
       const PoseOutput out = model_->forward(b.images.to(device_));
-      StepLosses l = stage_loss(loss, settings_, out, b, weighting_);
-      if (hooks_.poison_iteration == it + 1) l.value = std::numeric_limits<double>::quiet_NaN();
+      const LocalLoss local = local_loss(loss, settings_, out, b, weighting_);
+      const bool poisoned = hooks_.poison_iteration == it + 1;
+      StepLosses l = comm_ ? data_parallel_loss(loss, local, poisoned, *comm_) : single_process_loss(loss, local, poisoned);
       if (!std::isfinite(l.value)) {
         stage.status = RunStatus::kDiverged;
         stage.message = "the " + stage.loss + " loss became " + std::to_string(l.value) + " at iteration " +
-                        std::to_string(it + 1) + "; the last good checkpoint is " + latest_.string();
+                        std::to_string(it + 1) + ranks_named(l.nonfinite_ranks) + "; the last good checkpoint is " +
+                        latest_.string();
         note(stage.message);
         break;
       }
       optimizer.zero_grad();
       l.loss.backward();
+      if (reducer) {
+        reducer->all_reduce();
+        window.allreduce_s += reducer->last_seconds();
+      }
       optimizer.step();
       window.add(l);
       ++done_here_;
       const std::int64_t finished = it + 1;
       if (finished % settings_.log_every == 0 || finished == stage_end) {
-        const nlohmann::json e = log_entry(loss, finished, window, b.images.size(0));
-        log_->append(e);
+        const nlohmann::json e = log_entry(loss, finished, window);
+        if (log_) log_->append(e);
         stage_log.push_back(e);
-        report_progress(loss, finished, e, b.images.size(0));
+        report_progress(loss, finished, e);
         window = Window{};
         plateau.add(finished, e["loss"].get<double>());
-        converged_early = settings_.until_converged && finished < stage_end && plateau.plateaued(finished, settings_.patience);
+        converged_early = rank0_decides(settings_.until_converged && finished < stage_end &&
+                                        plateau.plateaued(finished, settings_.patience));
       }
       if (converged_early) {
         // Recorded as the stage's end, so a resume goes on with the next stage.
@@ -588,13 +816,15 @@ class TrainingRun {
       note("the " + stage.loss + " stage " + stage.message);
     }
     if (stage.status == RunStatus::kFinished) {
-      const std::string problem = convergence_problem(stage_log, from_init, loss == LossKind::kReprojection);
+      std::string problem = convergence_problem(stage_log, from_init, loss == LossKind::kReprojection);
+      // Only rank 0 has the log lines of a resumed run's earlier steps: its verdict counts.
+      if (rank0_decides(!problem.empty()) && problem.empty()) problem = "rank 0 found that the stage did not converge";
       if (!problem.empty()) {
         stage.message = problem;
         stage.status = RunStatus::kNotConverged;
         note("the " + stage.loss + " stage did not converge: " + stage.message);
       }
-      if (settings_.two_step && si + 1 < stages_.size()) {
+      if (settings_.two_step && si + 1 < stages_.size() && lead_) {
         std::filesystem::copy_file(latest_, checkpoints_ / ("stage" + std::to_string(si + 1) + "-" + stage.loss + ".pt"),
                                    std::filesystem::copy_options::overwrite_existing);
       }
@@ -636,12 +866,15 @@ class TrainingRun {
                               {"train_images", loader_->samples().size()},
                               {"stages", stages_json},
                               {"final_checkpoint", result.final_checkpoint.string()}};
+    if (comm_) summary["world_size"] = comm_->world_size();
     detail::write_json_file(run_dir_ / "summary.json", summary);
   }
 
   TrainSettings settings_;
   const bool resume_;
   const TrainHooks& hooks_;
+  Communicator* const comm_;  // nullptr: one process
+  const bool lead_;           // rank 0 (or the only process): writes RUN_DIR
   const std::filesystem::path run_dir_, checkpoints_, latest_;
   torch::Device device_ = torch::kCPU;
   std::vector<LossKind> stages_;
@@ -656,12 +889,26 @@ class TrainingRun {
   std::size_t start_stage_ = 0;
   std::unique_ptr<detail::JsonlLog> log_;
   std::int64_t done_here_ = 0;  // steps this process ran (hooks_.stop_after)
+  std::string latest_bytes_;    // data-parallel resume: rank 0's checkpoints/latest.pt
+  std::size_t allreduce_bytes_ = 0;
 };
 
 }  // namespace
 
-TrainResult train(TrainSettings settings, bool resume, const TrainHooks& hooks) {
-  return TrainingRun(effective_settings(settings, resume), resume, hooks).run();
+TrainResult train(TrainSettings settings, bool resume, const TrainHooks& hooks, const DistributedOptions& dist) {
+  if (!dist.distributed()) return TrainingRun(effective_settings(settings, resume), resume, hooks, nullptr).run();
+  const std::unique_ptr<Communicator> comm = Communicator::join(dist);
+  try {
+    TrainResult result = TrainingRun(distributed_settings(settings, resume, *comm), resume, hooks, comm.get()).run();
+    // A rank stopped by TrainHooks::stop_after leaves as a killed one would.
+    if (result.status != RunStatus::kStopped) comm->finish();
+    return result;
+  } catch (const DistributedError&) {
+    throw;  // another rank's failure, already named
+  } catch (const std::exception& e) {
+    comm->announce_failure(e.what());
+    throw;
+  }
 }
 
 }  // namespace geomloss::trainers

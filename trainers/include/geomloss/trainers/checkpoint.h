@@ -30,6 +30,11 @@ void save_checkpoint(const std::filesystem::path& file, PoseNetImpl& model,
 CheckpointState load_checkpoint(const std::filesystem::path& file, PoseNetImpl& model,
                                 torch::optim::Optimizer* optimizer, bool restore_rng);
 
+// The same from a checkpoint file's bytes (a data-parallel resume: rank 0 reads the file and
+// every rank loads what it broadcast); `name` is the file, for errors.
+CheckpointState load_checkpoint_bytes(const std::string& bytes, const std::string& name, PoseNetImpl& model,
+                                      torch::optim::Optimizer* optimizer, bool restore_rng);
+
 // The settings stored in a checkpoint, without loading weights.
 std::string checkpoint_settings(const std::filesystem::path& file);
 

@@ -12,15 +12,16 @@ inline const std::vector<std::string>& train_option_names() {
   static const std::vector<std::string> names = {
       "data", "out", "loss", "beta", "norm", "init", "two-step", "finetune-iterations", "backbone", "pretrained",
       "batch", "lr", "s-lr", "iterations", "epochs", "until-converged", "patience", "min-improvement", "resize", "crop",
-      "threads", "workers", "device", "seed", "points-per-image", "identity-intrinsics", "log-every",
-      "checkpoint-every", "cache-mib", "resume", "allow-other-dataset", "quiet"};
+      "threads", "workers", "device", "seed", "points-per-image", "identity-intrinsics", "freeze-batch-norm",
+      "log-every", "checkpoint-every", "cache-mib", "dist-url", "rank", "world-size", "dist-backend", "dist-timeout",
+      "resume", "allow-other-dataset", "quiet"};
   return names;
 }
 
 // Options that are flags (no value).
 inline bool is_train_flag(const std::string& name) {
-  return name == "two-step" || name == "until-converged" || name == "identity-intrinsics" || name == "resume" ||
-         name == "allow-other-dataset" || name == "quiet";
+  return name == "two-step" || name == "until-converged" || name == "identity-intrinsics" ||
+         name == "freeze-batch-norm" || name == "resume" || name == "allow-other-dataset" || name == "quiet";
 }
 
 }  // namespace geomloss::trainers

@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "geomloss/trainers/distributed_options.h"
+
 namespace geomloss::trainers {
 
 enum class LossKind { kBeta, kSigma, kReprojection };
@@ -57,6 +59,10 @@ struct TrainSettings {
   std::size_t points_per_image = 512;      // reprojection: visible points kept per image
   bool identity_intrinsics = false;        // reprojection with the paper's K = I
   double margin = 0;               // reprojection: pixels beyond the image border still used
+  // Batch norm layers use their running statistics and leave them as they are (their scale
+  // and shift still train): the network then has no batch statistics, so data-parallel ranks
+  // compute exactly the single-process step.
+  bool freeze_batch_norm = false;
   std::int64_t log_every = 10;
   std::int64_t checkpoint_every = 500;
   std::size_t cache_mib = 2048;
@@ -128,7 +134,17 @@ struct TrainHooks {
 // (settings.iterations / epochs, threads, workers and device may differ from the stored ones).
 // A NaN or infinite loss stops the run with status "diverged" (the last good checkpoint
 // stays) and an exception is NOT thrown: the result says it. Bad settings or files throw.
-TrainResult train(TrainSettings settings, bool resume = false, const TrainHooks& hooks = {});
+//
+// With dist.world_size > 1 this process is one rank of a data-parallel run
+// (docs/training.md): settings.batch is the global batch, of which this rank trains its
+// shard (batch_shard); gradients are summed over the ranks before every Adam step, so the
+// run computes the single-process one (exactly so with frozen batch norm). Rank 0 alone
+// writes RUN_DIR; with `resume` it reads the checkpoint and the other ranks load its bytes.
+// The ranks' settings must agree (dataset fingerprint, backbone, seed, ...): a difference
+// throws on every rank, naming it. A rank that dies makes the others throw
+// DistributedError naming it.
+TrainResult train(TrainSettings settings, bool resume = false, const TrainHooks& hooks = {},
+                  const DistributedOptions& dist = {});
 
 // Reads RUN_DIR/settings.json.
 TrainSettings read_run_settings(const std::filesystem::path& run_dir);
