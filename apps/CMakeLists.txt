@@ -15,8 +15,9 @@ add_library(geomloss_commands OBJECT
   torch_commands.cpp
   experiment_command.cpp
   sweep_beta_command.cpp
+  launch_command.cpp
 )
-target_link_libraries(geomloss_commands PUBLIC geomloss::sfm geomloss::datasets geomloss::synthetic geomloss::experiments
+target_link_libraries(geomloss_commands PUBLIC geomloss::util geomloss::sfm geomloss::datasets geomloss::synthetic geomloss::experiments
                       geomloss::evaluation geomloss::localizer CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(geomloss_commands PRIVATE ${GEOMLOSS_WARNING_FLAGS})
 

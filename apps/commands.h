@@ -18,5 +18,6 @@ void add_demo_command(CLI::App& app);
 void add_experiment_command(CLI::App& app);
 void add_pretrain_command(CLI::App& app);
 void add_sweep_beta_command(CLI::App& app);
+void add_launch_command(CLI::App& app);
 
 }  // namespace geomloss::apps

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   geomloss::apps::add_experiment_command(app);
   geomloss::apps::add_demo_command(app);
   geomloss::apps::add_sweep_beta_command(app);
+  geomloss::apps::add_launch_command(app);
 #if defined(GEOMLOSS_TORCH_BINARY)
   geomloss::apps::add_train_command(app);
   geomloss::apps::add_eval_command(app);

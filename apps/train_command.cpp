@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "torch_commands.h"
+#include "geomloss/trainers/distributed.h"
 #include "geomloss/trainers/training.h"
 #include "progress.h"
 
@@ -19,13 +20,50 @@ struct TrainCliOptions {
   std::string loss = "sigma";
   bool resume = false;
   bool quiet = false;
+  std::string dist_url;
+  int rank = 0, world_size = 1;
+  std::string dist_backend;  // "": gloo, or nccl with --device cuda
+  double dist_timeout = 300;
 };
+
+// This process's place in a data-parallel run: --dist-url with --rank and --world-size,
+// else torchrun's environment, else one process.
+tr::DistributedOptions distribution(const TrainCliOptions& o, const CLI::App& cmd) {
+  const bool ranked = cmd.count("--rank") > 0 || cmd.count("--world-size") > 0;
+  tr::DistributedOptions d;
+  if (!o.dist_url.empty()) {
+    if (cmd.count("--rank") == 0 || cmd.count("--world-size") == 0) {
+      throw std::invalid_argument("--dist-url needs --rank and --world-size");
+    }
+    d = tr::distributed_from_url(o.dist_url, o.rank, o.world_size);
+  } else if (ranked) {
+    throw std::invalid_argument("--rank and --world-size go with --dist-url tcp://HOST:PORT (under torchrun or "
+                                "`geomloss launch` the environment gives them)");
+  } else if (auto env = tr::distributed_from_environment()) {
+    d = *env;
+  }
+  d.backend = !o.dist_backend.empty() ? o.dist_backend : o.s.device.rfind("cuda", 0) == 0 ? "nccl" : "gloo";
+  d.timeout_s = o.dist_timeout;
+  if (d.distributed()) {
+    const std::string why = tr::backend_unavailable(d.backend);
+    if (!why.empty()) throw std::runtime_error("--dist-backend " + d.backend + ": " + why);
+  }
+  return d;
+}
 
 void run_train(TrainCliOptions& o, const CLI::App& cmd) {
   o.s.loss = tr::parse_loss(o.loss);
-  if (o.resume) {
+  const tr::DistributedOptions dist = distribution(o, cmd);
+  // Rank 0 speaks for the run; the other ranks print only their errors.
+  const bool lead = dist.rank == 0;
+  if (!lead) o.quiet = true;
+  if (dist.distributed() && lead) {
+    std::cerr << fmt::format("train: data-parallel, {} ranks ({}, rendezvous at {}:{}); --batch {} is split over them\n",
+                             dist.world_size, dist.backend, dist.host, dist.port, o.s.batch);
+  }
+  if (o.resume && lead) {
     for (const char* name : {"--data", "--loss", "--beta", "--norm", "--init", "--backbone", "--pretrained",
-                             "--batch", "--lr", "--resize", "--crop", "--seed"}) {
+                             "--batch", "--lr", "--resize", "--crop", "--seed", "--freeze-batch-norm"}) {
       if (cmd.count(name) > 0) {
         std::cerr << "train: note: " << name << " is ignored with --resume (the run keeps its settings.json)\n";
       }
@@ -46,8 +84,10 @@ void run_train(TrainCliOptions& o, const CLI::App& cmd) {
     detail += fmt::format(", {:.1f} img/s", p.images_per_s);
     progress->update(static_cast<std::size_t>(p.iteration), detail);
   };
-  const tr::TrainResult r = tr::train(o.s, o.resume, hooks);
+  const tr::TrainResult r = tr::train(o.s, o.resume, hooks, dist);
   if (progress) progress->finish();
+  if (r.status == tr::RunStatus::kDiverged && !lead) throw std::runtime_error("training diverged (see rank 0's summary.json)");
+  if (!lead) return;
   std::cout << fmt::format("run: {}\n", o.s.out.string());
   for (const auto& st : r.stages) {
     std::cout << fmt::format("  {}: {} after {} iterations in {:.1f} s ({:.2f} s per epoch)", st.loss, tr::status_name(st.status),
@@ -132,6 +172,9 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--identity-intrinsics", s.identity_intrinsics,
                 "Reprojection with K = I (the paper's option) instead of the crop's intrinsics");
+  cmd->add_flag("--freeze-batch-norm", s.freeze_batch_norm,
+                "Batch norm uses its running statistics and leaves them unchanged (scale and shift still train): no "
+                "batch statistics, so data-parallel ranks compute exactly the one-process step");
   cmd->add_option("--log-every", s.log_every, "Iterations between log.jsonl lines (each the mean since the last)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
@@ -139,6 +182,23 @@ void add_train_command(CLI::App& app) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--cache-mib", s.cache_mib, "Memory for resized images kept between epochs (MiB)")
+      ->capture_default_str();
+  cmd->add_option("--dist-url", o->dist_url,
+                  "Data-parallel: the rendezvous tcp://HOST:PORT (rank 0 listens there), with --rank and "
+                  "--world-size; without it torchrun's RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT are used when set "
+                  "(docs/training.md)");
+  cmd->add_option("--rank", o->rank, "With --dist-url: this process's rank in [0, --world-size)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--world-size", o->world_size, "With --dist-url: the number of ranks; --batch is split over them")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--dist-backend", o->dist_backend,
+                  "Data-parallel collectives: gloo (CPU) or nccl (a CUDA LibTorch); default gloo, nccl with --device "
+                  "cuda")
+      ->check(CLI::IsMember({"gloo", "nccl"}));
+  cmd->add_option("--dist-timeout", o->dist_timeout,
+                  "Data-parallel: seconds for all ranks to join and for any one collective; a rank that dies is "
+                  "named within about 15 s by the heartbeat")
+      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_flag("--resume", o->resume, "Continue the run in --out from its latest checkpoint, exactly");
   cmd->add_flag("--allow-other-dataset", s.allow_other_dataset,
