@@ -21,3 +21,8 @@ geomloss_add_test(trainers_train_cli_test SOURCES train_cli_test.cpp
                   LIBS geomloss::test_support geomloss::trainers geomloss::synthetic LABELS torch)
 target_compile_definitions(trainers_train_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(trainers_train_cli_test geomloss)
+
+# Data-parallel pieces without a training run: torchrun's variables, batch shards, gradient
+# buckets, and the Communicator with two ranks as threads over a real TCPStore and Gloo.
+geomloss_add_test(trainers_data_parallel_test SOURCES data_parallel_test.cpp
+                  LIBS geomloss::test_support geomloss::trainers geomloss::synthetic geomloss::util LABELS torch)
