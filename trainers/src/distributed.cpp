@@ -342,10 +342,12 @@ std::unique_ptr<Communicator> Communicator::join(const DistributedOptions& optio
       }
       impl->group = c10::make_intrusive<c10d::ProcessGroupGloo>(pg_store, options.rank, options.world_size, o);
     }
-  } catch (const c10::Error& e) {
+  } catch (const std::exception& e) {
+    const auto* c10_error = dynamic_cast<const c10::Error*>(&e);
     throw std::runtime_error("rendezvous of rank " + std::to_string(options.rank) + " of " +
                              std::to_string(options.world_size) + " at " + impl->store_address() + " failed: " +
-                             e.what_without_backtrace() + " (are all ranks started, with the same MASTER_ADDR:" +
+                             (c10_error ? c10_error->what_without_backtrace() : e.what()) +
+                             " (are all ranks started, with the same MASTER_ADDR:" +
                              "MASTER_PORT or --dist-url, within --dist-timeout " +
                              std::to_string(static_cast<int>(options.timeout_s)) + " s?)");
   }

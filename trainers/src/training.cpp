@@ -903,8 +903,12 @@ TrainResult train(TrainSettings settings, bool resume, const TrainHooks& hooks, 
     // A rank stopped by TrainHooks::stop_after leaves as a killed one would.
     if (result.status != RunStatus::kStopped) comm->finish();
     return result;
-  } catch (const DistributedError&) {
-    throw;  // another rank's failure, already named
+  } catch (const DistributedError& e) {
+    // Another rank's failure, already named; rank 0 wrote its checkpoints atomically.
+    throw DistributedError(std::string(e.what()) + "; the last checkpoint is " +
+                               (settings.out / "checkpoints" / "latest.pt").string() +
+                               ": start the ranks again with --resume to continue",
+                           e.lost_rank());
   } catch (const std::exception& e) {
     comm->announce_failure(e.what());
     throw;
