@@ -107,7 +107,7 @@ def roots_for(demo_dir, build_dir=None):
 
 
 HELP_COMMANDS = ["", "inspect", "convert", "import", "synth", "tables", "localize", "train",
-                 "eval", "demo", "sweep-beta"]
+                 "eval", "demo", "sweep-beta", "launch"]
 
 
 def write_help(build_dir, out_dir):

@@ -101,5 +101,60 @@ TEST(TrainCli, ShortRunResumeAndErrors) {
   EXPECT_THAT(r.output, HasSubstr("--loss"));
 }
 
+// The data-parallel options refuse what cannot work before anything starts, saying why.
+TEST(TrainCli, DataParallelOptionsAreCheckedUpFront) {
+  const std::string base = "train --data nowhere --out nowhere --iterations 1";
+  Result r = run(base + " --rank 1 --world-size 2");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--rank and --world-size go with --dist-url"));
+  r = run(base + " --dist-url tcp://127.0.0.1:1 --rank 0");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--dist-url needs --rank and --world-size"));
+  r = run(base + " --dist-url udp://host:1 --rank 0 --world-size 2");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("expected tcp://HOST:PORT"));
+  r = run(base + " --dist-url tcp://127.0.0.1:1 --rank 2 --world-size 2");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("rank 2 is outside [0, 2)"));
+  // Debian's LibTorch has no CUDA, hence no NCCL.
+  r = run(base + " --dist-url tcp://127.0.0.1:1 --rank 0 --world-size 2 --dist-backend nccl");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--dist-backend nccl: this LibTorch has no CUDA and NCCL"));
+  // torchrun's variables, malformed.
+  const auto env = geomloss::testing::run_command("WORLD_SIZE=2 RANK=x " + std::string(GEOMLOSS_BINARY) + " " + base);
+  EXPECT_NE(env.exit_code, 0);
+  EXPECT_THAT(env.output, HasSubstr("environment variable RANK is 'x'"));
+}
+
+TEST(TrainCli, LaunchRunsOnlyTrainAndListsItsOptions) {
+  Result r = run("--help");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("launch"));
+  r = run("launch --help");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* opt : {"--nproc", "--threads-per-proc", "--master-port", "--grace"}) {
+    EXPECT_THAT(r.output, HasSubstr(opt));
+  }
+  r = run("launch --nproc 2 eval --run x");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("launch starts the ranks of `train`"));
+  r = run("launch --nproc 2");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("launch starts the ranks of `train`"));
+}
+
+// Two ranks that fail the same way (a dataset that is not there) both exit with the reason,
+// and `geomloss launch` reports the first as the failure.
+TEST(TrainCli, LaunchReportsARankThatFails) {
+  TempDir tmp("launch_cli");
+  const Result r = run("launch --nproc 2 --threads-per-proc 1 train --data " + (tmp.path() / "nowhere").string() +
+                       " --out " + (tmp.path() / "run").string() + " --iterations 2");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("launch: 2 ranks of `train` on this machine, 1 thread each"));
+  EXPECT_THAT(r.output, HasSubstr("nowhere"));
+  EXPECT_THAT(r.output, HasSubstr("exited with status 1"));
+  EXPECT_THAT(r.output, HasSubstr("--resume to continue"));
+}
+
 }  // namespace
 }  // namespace geomloss::trainers
