@@ -49,9 +49,8 @@
 #include <vector>
 
 #include "bench_support.h"
+#include "street_images.h"
 #include "geomloss/datasets/dataset.h"
-#include "geomloss/synthetic/dataset_writer.h"
-#include "geomloss/synthetic/presets.h"
 #include "geomloss/torch/ops.h"
 #include "geomloss/trainers/batch_loader.h"
 #include "geomloss/trainers/image_preparation.h"
@@ -69,7 +68,6 @@ constexpr int kThreads = 2;     // intra-op threads, both sides
 constexpr int kWorkers = 2;     // loader threads / DataLoader worker processes
 constexpr double kLr = 1e-4;
 constexpr double kBeta = 500;
-constexpr int kTrainImages = 256;
 // glibc's environment spelling of trainers/memory.h's retain_freed_memory().
 constexpr const char* kRetainedHeapEnv = "MALLOC_MMAP_MAX_=0 MALLOC_TRIM_THRESHOLD_=18446744073709551615 ";
 
@@ -93,19 +91,7 @@ struct Data {
 const Data& data() {
   static const Data d = [] {
     Data out;
-    const char* env = std::getenv("GEOMLOSS_BENCH_DIR");
-    out.dir = env ? fs::path(env) : fs::temp_directory_path() / "geomloss_train_step_bench";
-    if (!fs::exists(out.dir / "metadata.json")) {
-      geomloss::synthetic::PresetOptions po;
-      po.train_frames = kTrainImages;
-      po.test_frames = 8;
-      geomloss::synthetic::DatasetWriterOptions wo;
-      wo.camera = geomloss::synthetic::Camera::with_hfov(320, 240, 60);
-      wo.overwrite = true;
-      std::fprintf(stderr, "train_step_bench: rendering %d street images at 320 x 240 into %s\n",
-                   kTrainImages, out.dir.string().c_str());
-      geomloss::synthetic::write_synthetic_dataset(out.dir, geomloss::synthetic::make_street(po), wo);
-    }
+    out.dir = geomloss::bench::street_images("train_step_bench");
     const geomloss::datasets::Dataset dataset = geomloss::datasets::read_dataset(out.dir);
     out.samples = gt::make_samples(dataset, "train");
     gt::SampleOptions with_points;
