@@ -36,3 +36,14 @@ if(TARGET geomloss::trainers AND TARGET geomloss::synthetic)
   target_compile_definitions(train_step_bench PRIVATE GEOMLOSS_PYTHON="/usr/bin/python3"
     GEOMLOSS_TRAIN_STEP_PY="${CMAKE_CURRENT_SOURCE_DIR}/python/train_step.py")
 endif()
+
+# --- trainers: data-parallel training on one machine -----------------------------------
+# The same `geomloss train` run as 1 process x 2 threads and as 2 ranks x 1 thread (`geomloss
+# launch`), compact (batch 64) and GoogLeNet (batch 16) at 224: images/s, and the gradient
+# all-reduce's ms and bytes per step.
+if(TARGET geomloss-torch AND TARGET geomloss::synthetic)
+  geomloss_add_executable(distributed_train_bench SOURCES distributed_train_bench.cpp
+                          LIBS geomloss::synthetic geomloss::util nlohmann_json::nlohmann_json benchmark::benchmark)
+  target_compile_definitions(distributed_train_bench PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
+  add_dependencies(distributed_train_bench geomloss geomloss-torch)
+endif()
