@@ -4,6 +4,9 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -104,22 +107,20 @@ TEST(TrainCli, ShortRunResumeAndErrors) {
 // The data-parallel options refuse what cannot work before anything starts, saying why.
 TEST(TrainCli, DataParallelOptionsAreCheckedUpFront) {
   const std::string base = "train --data nowhere --out nowhere --iterations 1";
-  Result r = run(base + " --rank 1 --world-size 2");
-  EXPECT_NE(r.status, 0);
-  EXPECT_THAT(r.output, HasSubstr("--rank and --world-size go with --dist-url"));
-  r = run(base + " --dist-url tcp://127.0.0.1:1 --rank 0");
-  EXPECT_NE(r.status, 0);
-  EXPECT_THAT(r.output, HasSubstr("--dist-url needs --rank and --world-size"));
-  r = run(base + " --dist-url udp://host:1 --rank 0 --world-size 2");
-  EXPECT_NE(r.status, 0);
-  EXPECT_THAT(r.output, HasSubstr("expected tcp://HOST:PORT"));
-  r = run(base + " --dist-url tcp://127.0.0.1:1 --rank 2 --world-size 2");
-  EXPECT_NE(r.status, 0);
-  EXPECT_THAT(r.output, HasSubstr("rank 2 is outside [0, 2)"));
-  // Debian's LibTorch has no CUDA, hence no NCCL.
-  r = run(base + " --dist-url tcp://127.0.0.1:1 --rank 0 --world-size 2 --dist-backend nccl");
-  EXPECT_NE(r.status, 0);
-  EXPECT_THAT(r.output, HasSubstr("--dist-backend nccl: this LibTorch has no CUDA and NCCL"));
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {" --rank 1 --world-size 2", "--rank and --world-size go with --dist-url"},
+      {" --dist-url tcp://127.0.0.1:1 --rank 0", "--dist-url needs --rank and --world-size"},
+      {" --dist-url udp://host:1 --rank 0 --world-size 2", "expected tcp://HOST:PORT"},
+      {" --dist-url tcp://127.0.0.1:1 --rank 2 --world-size 2", "rank 2 is outside [0, 2)"},
+      // Debian's LibTorch has no CUDA, hence no NCCL.
+      {" --dist-url tcp://127.0.0.1:1 --rank 0 --world-size 2 --dist-backend nccl",
+       "--dist-backend nccl: this LibTorch has no CUDA and NCCL"},
+  };
+  for (const auto& [options, why] : refused) {
+    const Result r = run(base + options);
+    EXPECT_NE(r.status, 0) << options;
+    EXPECT_THAT(r.output, HasSubstr(why)) << options;
+  }
   // torchrun's variables, malformed.
   const auto env = geomloss::testing::run_command("WORLD_SIZE=2 RANK=x " + std::string(GEOMLOSS_BINARY) + " " + base);
   EXPECT_NE(env.exit_code, 0);
