@@ -41,6 +41,9 @@ if(GEOMLOSS_WITH_TORCH)
     find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
     find_package(pybind11 2.10 CONFIG REQUIRED)  # Debian's pybind11-dev
   endif()
+  # Data-parallel training (trainers/src/distributed.cpp) builds c10d's ProcessGroupGloo, whose
+  # header includes Gloo's (libgloo-dev). Without them `geomloss train` runs on one process only.
+  find_package(Gloo CONFIG QUIET)
 endif()
 if(GEOMLOSS_BUILD_TESTS)
   find_package(GTest REQUIRED)

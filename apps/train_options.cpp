@@ -6,7 +6,8 @@ namespace geomloss::apps {
 namespace {
 
 bool names_one_run(const std::string& name) {
-  for (const char* n : {"data", "out", "loss", "beta", "resume", "allow-other-dataset", "quiet"}) {
+  for (const char* n : {"data", "out", "loss", "beta", "dist-url", "rank", "world-size", "dist-backend",
+                        "dist-timeout", "resume", "allow-other-dataset", "quiet"}) {
     if (name == n) return true;
   }
   return false;
@@ -70,6 +71,9 @@ void add_train_run_options(CLI::App* cmd, trainers::TrainSettings& s) {
       ->capture_default_str();
   cmd->add_flag("--identity-intrinsics", s.identity_intrinsics,
                 "Reprojection with K = I (the paper's option) instead of the crop's intrinsics");
+  cmd->add_flag("--freeze-batch-norm", s.freeze_batch_norm,
+                "Batch norm uses its running statistics and leaves them unchanged (scale and shift still train): no "
+                "batch statistics, so data-parallel ranks compute exactly the one-process step");
   cmd->add_option("--log-every", s.log_every, "Iterations between log.jsonl lines (each the mean since the last)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

@@ -12,8 +12,9 @@
 
 namespace geomloss::apps {
 
-// Every option of trainers::train_option_names() but --data, --out, --loss, --beta, --resume,
-// --allow-other-dataset and --quiet (which name one run or how it is shown), stored into `s`.
+// Every option of trainers::train_option_names() but --data, --out, --loss, --beta, the
+// data-parallel ones, --resume, --allow-other-dataset and --quiet (which name one run, how it
+// is spread over processes or how it is shown), stored into `s`.
 void add_train_run_options(CLI::App* cmd, trainers::TrainSettings& s);
 
 // The options of add_train_run_options given on `cmd`'s command line, as "--name value"

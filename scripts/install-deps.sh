@@ -15,6 +15,8 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-pil
   # make package: CPack's .deb reads its library Depends with dpkg-shlibdeps
   dpkg-dev
+  # data-parallel training: c10d's Gloo process group builds against Gloo's headers
+  libgloo-dev
   # images, features, SfM peer
   libopencv-dev colmap libsqlite3-dev sqlite3
   # gzip-compressed SIFT key files (.key.gz)

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """check_layers.py must pass on the tree and fail on each planted violation: an upward include,
-an upward link, OpenCV in sfm/, a find_package or warning flag outside the top CMakeLists, a
-reference to a file that does not exist, an issue number in a comment, pybind11 below python/, the
-Python package linking the command line."""
+an upward link, OpenCV in sfm/, c10d outside the trainers, a find_package or warning flag outside
+the top CMakeLists, a reference to a file that does not exist, an issue number in a comment,
+pybind11 below python/, the Python package linking the command line."""
 import os
 import shutil
 import sys
@@ -46,6 +46,9 @@ PLANTS = [
      "datasets includes <pybind11/pybind11.h>"),
     ("the Python package linking the command line", "python/CMakeLists.txt",
      "\ntarget_link_libraries(geomloss_python PRIVATE geomloss_commands)\n", "python links geomloss_commands"),
+    ("c10d outside the trainers", "experiments/src/run_evaluation.cpp",
+     "\n#include <torch/csrc/distributed/c10d/TCPStore.hpp>\n",
+     "experiments includes <torch/csrc/distributed/c10d/TCPStore.hpp>; it is for trainers only"),
 ]
 
 

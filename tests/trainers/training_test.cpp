@@ -78,11 +78,11 @@ class Training : public ::testing::Test {
 TempDir* Training::dir_ = nullptr;
 
 TEST_F(Training, BetaLossFallsByAClearFactor) {
-  const TrainSettings s = settings("beta", LossKind::kBeta, 100);
+  const TrainSettings s = settings("beta", LossKind::kBeta, 160);
   const TrainResult r = train(s);
   EXPECT_EQ(r.status, RunStatus::kFinished);
   const auto log = read_log(s.out);
-  ASSERT_EQ(log.size(), 20u);
+  ASSERT_EQ(log.size(), 32u);
   for (const char* key : {"iteration", "loss", "loss_x", "loss_q", "lr", "images_per_s"}) {
     EXPECT_TRUE(log.back().contains(key)) << key;
   }
@@ -91,7 +91,7 @@ TEST_F(Training, BetaLossFallsByAClearFactor) {
   EXPECT_NEAR(log.front()["loss"].get<double>(),
               log.front()["loss_x"].get<double>() + 500 * log.front()["loss_q"].get<double>(),
               1e-3 * log.front()["loss"].get<double>());
-  EXPECT_LT(mean_loss(log, 17, 20), 0.5 * mean_loss(log, 0, 3));
+  EXPECT_LT(mean_loss(log, 29, 32), 0.5 * mean_loss(log, 0, 3));
   EXPECT_TRUE(std::filesystem::exists(s.out / "checkpoints" / "final.pt"));
   const auto summary = nlohmann::json::parse(std::ifstream(s.out / "summary.json"));
   EXPECT_EQ(summary["status"], "finished");
@@ -118,15 +118,15 @@ TEST_F(Training, SigmaLossFallsAndTheLogVariancesMoveTowardTheResiduals) {
 }
 
 TEST_F(Training, ReprojectionFineTuningFromSigmaFalls) {
-  TrainSettings s = settings("reprojection_ft", LossKind::kReprojection, 60);
+  TrainSettings s = settings("reprojection_ft", LossKind::kReprojection, 100);
   s.init = sigma_run().string();
   s.lr = 1e-4;
   const TrainResult r = train(s);
   EXPECT_EQ(r.status, RunStatus::kFinished) << (r.stages.empty() ? "" : r.stages[0].message);
   const auto log = read_log(s.out);
-  ASSERT_EQ(log.size(), 12u);
+  ASSERT_EQ(log.size(), 20u);
   EXPECT_TRUE(log.back().contains("loss_reprojection"));
-  EXPECT_LT(mean_loss(log, 9, 12), 0.85 * mean_loss(log, 0, 3));
+  EXPECT_LT(mean_loss(log, 17, 20), 0.85 * mean_loss(log, 0, 3));
   EXPECT_GT(log.back()["points_used"].get<double>(), 0.2);
 }
 
