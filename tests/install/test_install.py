@@ -218,13 +218,15 @@ def test_inside(args):
         r = sh([args.python, "-c", "import geomloss; print(geomloss.__file__)"], env=penv)
         expect(r.stdout.strip().startswith(prefix), "import geomloss takes the installed package")
         script = os.path.join(prefix, "share", "doc", "geomloss", "examples", "python", "train_posenet.py")
-        r = sh([args.python, script, "--data", data, "--iterations", 30, "--batch", 4, "--resize", 64, "--crop", 64,
+        # Batch 8 and 60 steps a stage: with 4 and 30 the reprojection stage's five-step means were
+        # noise (on the 16-image street it rose as often as it fell).
+        r = sh([args.python, script, "--data", data, "--iterations", 60, "--batch", 8, "--resize", 64, "--crop", 64,
                 "--lr", 1e-3], env=penv)
         stages = losses_by_stage(r.stdout)
         for stage in ["sigma", "reprojection"]:
             values = stages.get(stage, [])
             first, last = sum(values[:5]) / 5, sum(values[-5:]) / 5
-            expect(len(values) == 30 and last < first,
+            expect(len(values) == 60 and last < first,
                    f"train_posenet.py's {stage} loss falls (first five {first:.4g}, last five {last:.4g})")
 
 
