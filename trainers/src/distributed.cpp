@@ -308,6 +308,23 @@ struct Communicator::Impl {
     if (t.device() == device && t.is_contiguous()) return t;
     return t.to(device).contiguous();
   }
+
+  // One collective per tensor (start(group, {staged tensor})), all started before the first is
+  // waited for; a staged copy goes back into its tensor. what(i) names collective i in errors.
+  template <typename Start, typename What>
+  void each(std::vector<torch::Tensor>& tensors, const Start& start, const What& what) {
+    std::vector<torch::Tensor> staged_tensors;
+    std::vector<c10::intrusive_ptr<c10d::Work>> works;
+    for (const auto& t : tensors) {
+      std::vector<at::Tensor> one{staged(t)};
+      staged_tensors.push_back(one[0]);
+      works.push_back(start(*group, one));
+    }
+    for (std::size_t i = 0; i < works.size(); ++i) {
+      wait(works[i], what(staged_tensors[i]));
+      if (!staged_tensors[i].is_same(tensors[i])) tensors[i].copy_(staged_tensors[i]);
+    }
+  }
 };
 
 std::unique_ptr<Communicator> Communicator::join(const DistributedOptions& options) {
@@ -370,17 +387,9 @@ int Communicator::world_size() const { return impl_->options.world_size; }
 const DistributedOptions& Communicator::options() const { return impl_->options; }
 
 void Communicator::all_reduce_sum(std::vector<torch::Tensor>& tensors) {
-  std::vector<torch::Tensor> staged;
-  std::vector<c10::intrusive_ptr<c10d::Work>> works;
-  for (const auto& t : tensors) {
-    std::vector<at::Tensor> one{impl_->staged(t)};
-    staged.push_back(one[0]);
-    works.push_back(impl_->group->allreduce(one));
-  }
-  for (std::size_t i = 0; i < works.size(); ++i) {
-    impl_->wait(works[i], "an all-reduce of " + std::to_string(staged[i].numel()) + " values");
-    if (!staged[i].is_same(tensors[i])) tensors[i].copy_(staged[i]);
-  }
+  impl_->each(
+      tensors, [](c10d::ProcessGroup& g, std::vector<at::Tensor>& one) { return g.allreduce(one); },
+      [](const torch::Tensor& t) { return "an all-reduce of " + std::to_string(t.numel()) + " values"; });
 }
 
 void Communicator::all_reduce_sum(torch::Tensor& tensor) {
@@ -389,17 +398,9 @@ void Communicator::all_reduce_sum(torch::Tensor& tensor) {
 }
 
 void Communicator::broadcast(std::vector<torch::Tensor>& tensors) {
-  std::vector<torch::Tensor> staged;
-  std::vector<c10::intrusive_ptr<c10d::Work>> works;
-  for (const auto& t : tensors) {
-    std::vector<at::Tensor> one{impl_->staged(t)};
-    staged.push_back(one[0]);
-    works.push_back(impl_->group->broadcast(one));
-  }
-  for (std::size_t i = 0; i < works.size(); ++i) {
-    impl_->wait(works[i], "a broadcast from rank 0");
-    if (!staged[i].is_same(tensors[i])) tensors[i].copy_(staged[i]);
-  }
+  impl_->each(
+      tensors, [](c10d::ProcessGroup& g, std::vector<at::Tensor>& one) { return g.broadcast(one); },
+      [](const torch::Tensor&) { return std::string("a broadcast from rank 0"); });
 }
 
 std::string Communicator::broadcast_bytes(const std::string& bytes) {
