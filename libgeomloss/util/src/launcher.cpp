@@ -188,13 +188,7 @@ LaunchResult run_together(const std::vector<ChildSpec>& children, const LaunchOp
       if (result.signal == 0) result.signal = got;
       note(std::string("received ") + strsignal(got) + ": forwarding it to the " + std::to_string(running) +
            " running processes");
-      for (std::size_t i = 0; i < live.size(); ++i) {
-        if (!live[i].running) continue;
-        ::kill(live[i].pid, got);
-        result.children[i].stopped = true;
-      }
-      if (!stopping) kill_at = Clock::now() + std::chrono::milliseconds(static_cast<long>(options.grace_s * 1000));
-      stopping = true;
+      stop_all(got);
     }
     reap();  // SIGCHLD, a timeout, or EINTR: look anyway (SIGCHLDs of several children merge)
   }
