@@ -1,25 +1,30 @@
 // Data-parallel training on one machine: the same `geomloss train` run as 1 process x 2
 // threads against 2 ranks x 1 thread (`geomloss launch --nproc 2 --threads-per-proc 1`), in
-// one bench run, interleaved per network, with the same global batch, data, seed and loader
+// one bench run, interleaved per case, with the same global batch, data, seed and loader
 // threads in all (2 workers for the one process, 1 per rank).
 //
-//   BM_Train/<backbone>/1x2    geomloss train --threads 2 --workers 2
-//   BM_Train/<backbone>/2x1    geomloss launch --nproc 2 --threads-per-proc 1 train --workers 1
+//   BM_Train/<case>/1x2    geomloss train --threads 2 --workers 2
+//   BM_Train/<case>/2x1    geomloss launch --nproc 2 --threads-per-proc 1 train --workers 1
 //
-// Each case is one training run of the compact network (batch 64) or GoogLeNet (batch 16) at
-// 224; images_per_s is the mean of its log.jsonl lines after the first epoch (the resized-image
+// Cases: the compact network at batch 64, and GoogLeNet at batch 16 and 32, all at 224.
+// GoogLeNet twice because LibTorch 1.13 runs a 1x1 convolution of fewer than 16 images on one
+// thread with its native kernel instead of oneDNN's (ConvParams::use_mkldnn in ATen's
+// Convolution.cpp), several times slower per image: a rank of batch 16 / 2 meets that, a
+// rank of 32 / 2 does not.
+// images_per_s is the mean of a run's log.jsonl lines after its first epoch (the resized-image
 // cache then warm), and the time column one step at that rate. The 2-rank cases add
 // allreduce_ms (the gradient all-reduce per step, summed over its buckets, on rank 0) and
-// allreduce_MB (the gradient bytes each step hands to it). At the end: 2x1 / 1x2 per
-// network. Images: bench/street_images.h. --quick: a short smoke run.
+// allreduce_MB (the gradient bytes each step hands to it); load_avg is the 1-minute load
+// average when the case ends. At the end: 2x1 / 1x2 per case.
+// Images: bench/street_images.h. --quick: a short smoke run.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <tuple>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -32,17 +37,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Plan {
-  int compact_steps = 32;    // 4 steps per epoch at batch 64: 8 epochs, 7 of them timed
-  int googlenet_steps = 32;  // 16 steps per epoch at batch 16: 2 epochs, 1 timed
-};
-Plan plan;
-
 struct Case {
+  std::string name;  // compact_b64, ...
   std::string backbone;
   int batch = 0;
-  int steps = 0;
+  int steps = 0;       // of the whole run, the first epoch untimed
+  int quick_steps = 0;  // --quick
   bool two_ranks = false;
+};
+
+// 256 images: 4 steps per epoch at batch 64, 16 at batch 16, 8 at batch 32.
+const Case kCases[] = {
+    {"compact_b64", "compact", 64, 24, 8},
+    {"googlenet_b16", "googlenet", 16, 24, 20},
+    {"googlenet_b32", "googlenet", 32, 16, 12},
 };
 
 // The log lines of a run after its first epoch.
@@ -59,9 +67,9 @@ std::vector<nlohmann::json> steady_lines(const fs::path& run, int first_epoch_st
 
 void BM_Train(benchmark::State& state, Case c) {
   const fs::path data = geomloss::bench::street_images("distributed_train_bench");
-  const fs::path run = fs::temp_directory_path() / ("geomloss_distributed_bench_" + c.backbone + (c.two_ranks ? "_2x1" : "_1x2"));
+  const fs::path run = fs::temp_directory_path() / ("geomloss_distributed_bench_" + c.name + (c.two_ranks ? "_2x1" : "_1x2"));
   const int per_epoch = geomloss::bench::kStreetTrainImages / c.batch;
-  const int log_every = c.batch == 64 ? 4 : 8;
+  const int log_every = std::max(1, per_epoch / 2);
   for (auto _ : state) {
     fs::remove_all(run);
     std::vector<std::string> argv = {GEOMLOSS_BINARY};
@@ -93,6 +101,8 @@ void BM_Train(benchmark::State& state, Case c) {
     }
     state.SetIterationTime(c.batch / images_per_s);
     state.counters["images_per_s"] = images_per_s;
+    // The run's own processes make about 2; more means something else ran beside it.
+    state.counters["load_avg"] = geomloss::bench::load_average();
     if (c.two_ranks) {
       state.counters["allreduce_ms"] = allreduce_ms;
       state.counters["allreduce_MB"] = allreduce_bytes / 1e6;
@@ -104,9 +114,10 @@ void BM_Train(benchmark::State& state, Case c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  bool quick = false;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--quick") == 0) {
-      plan = {8, 24};
+      quick = true;
       for (int j = i; j + 1 < argc; ++j) argv[j] = argv[j + 1];
       --argc;
       break;
@@ -114,12 +125,12 @@ int main(int argc, char** argv) {
   }
   std::printf("distributed_train_bench: load average %.2f at start\n", geomloss::bench::load_average());
   geomloss::bench::street_images("distributed_train_bench");  // render before any timing
-  // Interleaved per network, so a change of the machine's load hits both sides of a ratio.
-  for (const auto& [backbone, batch, steps] : {std::tuple<const char*, int, int>{"compact", 64, plan.compact_steps},
-                                               {"googlenet", 16, plan.googlenet_steps}}) {
+  // Interleaved per case, so a change of the machine's load hits both sides of a ratio.
+  for (Case c : kCases) {
+    if (quick) c.steps = c.quick_steps;
     for (bool two : {false, true}) {
-      benchmark::RegisterBenchmark(("BM_Train/" + std::string(backbone) + (two ? "/2x1" : "/1x2")).c_str(), BM_Train,
-                                   Case{backbone, batch, steps, two})
+      c.two_ranks = two;
+      benchmark::RegisterBenchmark(("BM_Train/" + c.name + (two ? "/2x1" : "/1x2")).c_str(), BM_Train, c)
           ->Iterations(1)
           ->UseManualTime()
           ->Unit(benchmark::kMillisecond);
@@ -132,13 +143,13 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
   std::printf("\nload average %.2f at the end\n", geomloss::bench::load_average());
   std::printf("training images per second, 224 x 224 crops, the same run as 1 process x 2 threads and 2 ranks x 1 thread:\n");
-  for (const char* name : {"compact", "googlenet"}) {
-    const std::string base = std::string("BM_Train/") + name;
+  for (const Case& c : kCases) {
+    const std::string base = "BM_Train/" + c.name;
     const double one = reporter.counter(base + "/1x2", "images_per_s");
     const double two = reporter.counter(base + "/2x1", "images_per_s");
     if (one <= 0 || two <= 0) continue;
-    std::printf("  %-10s 1 x 2 %8.2f   2 x 1 %8.2f   2x1 / 1x2 %5.2fx   all-reduce %.1f ms per step (%.2f MB)\n", name,
-                one, two, two / one, reporter.counter(base + "/2x1", "allreduce_ms"),
+    std::printf("  %-14s 1 x 2 %8.2f   2 x 1 %8.2f   2x1 / 1x2 %5.2fx   all-reduce %.1f ms per step (%.2f MB)\n",
+                c.name.c_str(), one, two, two / one, reporter.counter(base + "/2x1", "allreduce_ms"),
                 reporter.counter(base + "/2x1", "allreduce_MB"));
   }
   return 0;
