@@ -1,4 +1,5 @@
 // The summary's keys in summary.json, and the checks of the caller's info (results.h).
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -25,8 +26,14 @@ const std::vector<std::string>& known_methods() {
   return methods;
 }
 
+const std::vector<std::string>& trained_methods() {
+  static const std::vector<std::string> methods = {"beta", "sigma", "reprojection", "sigma+reprojection"};
+  return methods;
+}
+
 bool is_trained_method(const std::string& method) {
-  return method == "beta" || method == "sigma" || method == "reprojection" || method == "sigma+reprojection";
+  const auto& m = trained_methods();
+  return std::find(m.begin(), m.end(), method) != m.end();
 }
 
 double json_number_or_inf(const nlohmann::json& object, const std::string& key,

@@ -44,8 +44,7 @@ TableCell not_converged_cell(int span, std::size_t csv_fields) {
 
 // The loss-functions rows, in the paper's order.
 int loss_row_rank(const std::string& method) {
-  static const std::vector<std::string> order = {"beta", "sigma", "reprojection",
-                                                 "sigma+reprojection"};
+  const std::vector<std::string>& order = trained_methods();
   const auto it = std::find(order.begin(), order.end(), method);
   return it == order.end() ? -1 : static_cast<int>(it - order.begin());
 }

@@ -46,16 +46,6 @@ std::vector<std::string> environment_with(const std::vector<std::pair<std::strin
   return out;
 }
 
-ProcessResult result_of(int status) {
-  ProcessResult r;
-  if (WIFEXITED(status)) {
-    r.exit_code = WEXITSTATUS(status);
-  } else {
-    r.signal = WIFSIGNALED(status) ? WTERMSIG(status) : SIGKILL;
-  }
-  return r;
-}
-
 struct Child {
   pid_t pid = 0;
   bool running = false;
@@ -111,7 +101,7 @@ LaunchResult run_together(const std::vector<ChildSpec>& children, const LaunchOp
         live[i].running = false;
         --running;
         ChildOutcome& out = result.children[i];
-        out.result = result_of(status);
+        out.result = process_result(status);
         const bool failed = !out.result.exited() || out.result.exit_code != 0;
         if (failed && !out.stopped && result.first_failure < 0 && result.signal == 0) {
           result.first_failure = static_cast<int>(i);

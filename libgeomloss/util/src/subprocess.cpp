@@ -14,6 +14,16 @@ extern char** environ;
 
 namespace geomloss::util {
 
+ProcessResult process_result(int wait_status) {
+  ProcessResult r;
+  if (WIFEXITED(wait_status)) {
+    r.exit_code = WEXITSTATUS(wait_status);
+  } else {
+    r.signal = WIFSIGNALED(wait_status) ? WTERMSIG(wait_status) : SIGKILL;
+  }
+  return r;
+}
+
 ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOptions& options) {
   if (argv.empty()) throw std::invalid_argument("run_process: no program given");
   std::vector<std::string> storage = argv;
@@ -40,13 +50,7 @@ ProcessResult run_process(const std::vector<std::string>& argv, const ProcessOpt
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) throw std::system_error(errno, std::generic_category(), "waitpid for '" + argv[0] + "'");
   }
-  ProcessResult result;
-  if (WIFEXITED(status)) {
-    result.exit_code = WEXITSTATUS(status);
-  } else {
-    result.signal = WIFSIGNALED(status) ? WTERMSIG(status) : SIGKILL;
-  }
-  return result;
+  return process_result(status);
 }
 
 }  // namespace geomloss::util

@@ -115,8 +115,10 @@ double json_number_or_inf(const nlohmann::json& object, const std::string& key,
 // The methods summary.json's "method" may name.
 const std::vector<std::string>& known_methods();
 
-// Whether `method` is a trained network (beta, sigma, reprojection, sigma+reprojection), whose
-// evaluation has a run with training curves; the reference predictors are not.
+// The methods that are trained networks, in the paper's order (beta, sigma, reprojection,
+// sigma+reprojection): their evaluations have runs with training curves, and they are the rows
+// of the loss-functions tables; the reference predictors are not.
+const std::vector<std::string>& trained_methods();
 bool is_trained_method(const std::string& method);
 
 // The predictions beside the dataset's labels (in its original frame), in the same order.

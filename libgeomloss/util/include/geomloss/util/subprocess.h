@@ -22,6 +22,10 @@ struct ProcessResult {
   int shell_status() const { return signal == 0 ? exit_code : 128 + signal; }
 };
 
+// The result that waitpid's `status` describes (a stopped child, which no caller asks for,
+// counts as killed).
+ProcessResult process_result(int wait_status);
+
 // Runs argv[0] with arguments argv and the caller's environment, and waits for it (a wait
 // interrupted by a signal is resumed). std::system_error naming the program when it cannot be
 // started (not found, not executable); std::invalid_argument for an empty argv.
