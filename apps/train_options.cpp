@@ -37,6 +37,11 @@ void add_train_run_options(CLI::App* cmd, trainers::TrainSettings& s) {
                   "them about this much per step)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--lr-drop", s.lr_drop,
+                  "The last FRACTION of each stage's iterations at a tenth of --lr (PyTorch's MultiStepLR, gamma "
+                  "0.1; a separate --s-lr keeps its rate); 0: a constant rate, as the paper")
+      ->check(CLI::Range(0.0, 0.99))
+      ->capture_default_str();
   auto* iterations = cmd->add_option("--iterations", s.iterations, "Iterations (per stage with --two-step)")
                          ->check(CLI::PositiveNumber);
   auto* epochs = cmd->add_option("--epochs", s.epochs, "Epochs, when --iterations is not given")
@@ -58,6 +63,12 @@ void add_train_run_options(CLI::App* cmd, trainers::TrainSettings& s) {
       ->capture_default_str();
   cmd->add_option("--crop", s.crop, "Square crop size (random for training, centre for evaluation)")
       ->check(CLI::Range(32, 4096))
+      ->capture_default_str();
+  cmd->add_option("--color-jitter", s.color_jitter,
+                  "Each training image's random gain, gamma and colour cast of this strength (0.25: gain "
+                  "0.75-1.25, gamma e^+-0.25, channels +-10 %), so lighting cannot tell sequences apart; 0: none, "
+                  "as the paper")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--threads", s.threads, "Threads for the network (0: all cores)")->capture_default_str();
   cmd->add_option("--workers", s.workers, "Image decoding / augmentation threads")

@@ -194,6 +194,12 @@ std::string Plan::schedule(const PlanMethod& m) const {
                                 get("batch", "64"), get("lr", "0.0001"));
   const std::string s_lr = option_value(o, "s-lr");
   if (m.loss == "sigma" && !s_lr.empty() && s_lr != "0") own += " (s_x, s_q at " + s_lr + ")";
+  const std::string lr_drop = option_value(o, "lr-drop");
+  if (!lr_drop.empty() && lr_drop != "0") {
+    own += fmt::format(", the last {:g} % at a tenth of that lr", 100 * std::stod(lr_drop));
+  }
+  const std::string jitter = option_value(o, "color-jitter");
+  if (!jitter.empty() && jitter != "0") own += ", colour jitter " + jitter;
   if (!m.pretrained.empty()) own += ", from the weights of pretraining '" + m.pretrained + "'";
   const std::string here = fmt::format("{}, {} images", own, images_seen(m));
   if (m.init.empty()) return here;

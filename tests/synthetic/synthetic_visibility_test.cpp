@@ -98,7 +98,9 @@ TEST_P(SyntheticVisibility, UnlistedInFrustumPointsAreHidden) {
       if (!(uv.x() >= 0 && uv.x() < cam.width && uv.y() >= 0 && uv.y() < cam.height)) continue;
       ++sampled;
       const float buf = r.depth_at(static_cast<int>(uv.x()), static_cast<int>(uv.y()));
-      const bool mismatch = std::abs(buf - z) > vo.depth_tolerance_abs + vo.depth_tolerance_rel * z;
+      // The pixel shows another depth, or a pedestrian whose edge the exact segment misses.
+      const bool mismatch = std::abs(buf - z) > vo.depth_tolerance_abs + vo.depth_tolerance_rel * z ||
+                            r.surface_at(static_cast<int>(uv.x()), static_cast<int>(uv.y())) >= gs::kOccluderIdBase;
       const Eigen::Vector3d d = ds.points[k].position - f.pose.centre;
       const gs::RayHit hit = ds.scene.intersect_brute_force(f.pose.centre, d, 1e-9, 1.0 - 1e-4 / d.norm());
       const bool static_block = hit.hit() && hit.surface != ds.points[k].surface;

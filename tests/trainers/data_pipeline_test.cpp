@@ -310,6 +310,90 @@ TEST(Loader, BatchesDoNotDependOnWorkersOrOrderOfRequests) {
   EXPECT_TRUE(torch::equal(three.get(2).images, one.get(2).images)) << "asked again, out of order";
 }
 
+// Colour jitter by hand: byte b is v = b / 255 in [0, 1] and becomes min(1, gain cast v^gamma),
+// written on crop_to_tensor's scale 2 x - 1.
+TEST(Pixels, PhotometricChangeByHand) {
+  RgbImage im;
+  im.width = 2;
+  im.height = 1;
+  im.rgb = {0, 64, 128, 200, 255, 30};
+  Photometric p;
+  p.gain = 1.2;
+  p.gamma = 0.8;
+  p.cast[0] = 1.0;
+  p.cast[1] = 0.9;
+  p.cast[2] = 1.1;
+  const torch::Tensor t = crop_to_tensor(im, 0, 0, 2, 1, p);
+  auto a = t.accessor<float, 3>();
+  for (int x = 0; x < 2; ++x) {
+    for (int c = 0; c < 3; ++c) {
+      const double v = im.rgb[static_cast<std::size_t>(3 * x + c)] / 255.0;
+      const double expect = 2 * std::min(1.0, 1.2 * p.cast[c] * std::pow(v, 0.8)) - 1;
+      EXPECT_NEAR(a[c][0][x], expect, 1e-6) << "pixel " << x << " channel " << c;
+    }
+  }
+  EXPECT_FLOAT_EQ(a[1][0][1], 1.0f);  // 255 in green: 1.2 x 0.9 > 1, clipped
+  // The identity changes nothing (but rounding).
+  EXPECT_TRUE(torch::allclose(crop_to_tensor(im, 0, 0, 2, 1, Photometric{}), crop_to_tensor(im, 0, 0, 2, 1), 0, 1e-6));
+  // Strength s: u = 0 and 1 are the ends of each range, 0.5 the identity.
+  const Photometric lo = photometric_from_uniforms(0.25, {0.0, 0.0, 0.0, 0.5, 1.0});
+  EXPECT_DOUBLE_EQ(lo.gain, 0.75);
+  EXPECT_DOUBLE_EQ(lo.gamma, std::exp(-0.25));
+  EXPECT_DOUBLE_EQ(lo.cast[0], 0.9);
+  EXPECT_DOUBLE_EQ(lo.cast[1], 1.0);
+  EXPECT_DOUBLE_EQ(lo.cast[2], 1.1);
+  const Photometric hi = photometric_from_uniforms(0.25, {1.0, 1.0, 0.5, 0.5, 0.5});
+  EXPECT_DOUBLE_EQ(hi.gain, 1.25);
+  EXPECT_DOUBLE_EQ(hi.gamma, std::exp(0.25));
+}
+
+// Colour jitter changes the pixels, not the images chosen or their crops; it is a pure
+// function of (seed, iteration, slot), so a second loader and a data-parallel shard draw the
+// same; each image of a batch gets its own change; evaluation (centre crops) gets none.
+TEST(Loader, ColourJitterIsSeededPerImageAndLeavesCropsAlone) {
+  TempDir tmp("trainers_jitter");
+  testing::write_small_street(tmp.path(), 12, 4, 64, 48);
+  const datasets::Dataset ds = datasets::read_dataset(tmp.path());
+  const auto samples = make_samples(ds, "train", SampleOptions{});
+  LoaderOptions plain;
+  plain.batch = 4;
+  plain.resize = 48;
+  plain.crop = 40;
+  plain.seed = 5;
+  plain.workers = 1;
+  LoaderOptions jitter = plain;
+  jitter.color_jitter = 0.25;
+  LoaderOptions shard = jitter;
+  shard.shards = 2;
+  shard.shard = 1;
+  BatchLoader a(samples, plain), b(samples, jitter), c(samples, jitter), d(samples, shard);
+  for (std::int64_t it : {0, 3}) {
+    const Batch x = a.get(it), y = b.get(it), z = c.get(it), w = d.get(it);
+    EXPECT_EQ(x.indices, y.indices);
+    EXPECT_EQ(x.crops, y.crops);
+    EXPECT_TRUE(torch::equal(y.images, z.images));
+    EXPECT_TRUE(torch::equal(w.images, y.images.slice(0, 2, 4))) << "shard 1 holds slots 2 and 3";
+    std::vector<double> ratio;
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_FALSE(torch::equal(x.images[k], y.images[k])) << "slot " << k;
+      // Mean brightness in [0, 1] before and after: within the jitter's reach of each other.
+      const double before = (x.images[k].mean().item<double>() + 1) / 2;
+      const double after = (y.images[k].mean().item<double>() + 1) / 2;
+      ratio.push_back(after / before);
+      EXPECT_GT(after / before, 0.6);
+      EXPECT_LT(after / before, 1.5);
+    }
+    EXPECT_NE(ratio[0], ratio[1]);
+  }
+  LoaderOptions eval = jitter;
+  eval.random_crop = false;
+  eval.shuffle = false;
+  LoaderOptions eval_plain = plain;
+  eval_plain.random_crop = false;
+  eval_plain.shuffle = false;
+  EXPECT_TRUE(torch::equal(BatchLoader(samples, eval).get(0).images, BatchLoader(samples, eval_plain).get(0).images));
+}
+
 TEST(Loader, MissingImageIsAnErrorNamingTheFile) {
   TempDir tmp("trainers_missing");
   SpotDataset spot;

@@ -268,6 +268,42 @@ TEST_F(Training, LogVariancesFollowTheirOwnRate) {
   EXPECT_EQ(TrainSettings::from_json(nlohmann::json::parse(std::ifstream(own.out / "settings.json"))).s_lr, 0.05);
 }
 
+// --lr-drop 0.25 of 20 steps: the log shows lr 1e-3 up to step 15 and 1e-4 after, and the
+// weights move about a tenth as far in those last 5 steps as a run at a constant rate does
+// (Adam moves each parameter by about its rate per step); the first 15 steps are the
+// constant-rate run's, so that run at 15 steps is the common start.
+TEST_F(Training, LrDropRunsTheLastStepsAtATenth) {
+  TrainSettings start = settings("lr_drop_start", LossKind::kBeta, 15);
+  TrainSettings constant = settings("lr_drop_constant", LossKind::kBeta, 20);
+  TrainSettings dropped = settings("lr_drop_dropped", LossKind::kBeta, 20);
+  for (TrainSettings* s : {&start, &constant, &dropped}) s->threads = 1;
+  dropped.lr_drop = 0.25;
+  train(start);
+  train(constant);
+  train(dropped);
+  const auto log = read_log(dropped.out);
+  ASSERT_EQ(log.size(), 4u);
+  EXPECT_DOUBLE_EQ(log[2]["lr"].get<double>(), 1e-3);  // steps 11-15
+  EXPECT_DOUBLE_EQ(log[3]["lr"].get<double>(), 1e-4);  // steps 16-20
+  auto weights = [](const TrainSettings& s) {
+    PoseNet net(Backbone::kCompact);
+    load_checkpoint(s.out / "checkpoints" / "final.pt", *net, nullptr, false);
+    std::vector<torch::Tensor> w;
+    for (const auto& p : net->parameters()) w.push_back(p.detach().flatten());
+    return torch::cat(w);
+  };
+  const torch::Tensor w0 = weights(start);
+  const double moved_constant = (weights(constant) - w0).abs().mean().item<double>();
+  const double moved_dropped = (weights(dropped) - w0).abs().mean().item<double>();
+  EXPECT_GT(moved_constant, 0);
+  EXPECT_LT(moved_dropped, 0.3 * moved_constant);
+  EXPECT_GT(moved_dropped, 0.02 * moved_constant);
+  TrainSettings bad = settings("lr_drop_until_converged", LossKind::kBeta, 20);
+  bad.lr_drop = 0.2;
+  bad.until_converged = true;
+  EXPECT_THROW(train(bad), std::invalid_argument);
+}
+
 // --until-converged stops a stage once the smoothed loss has not improved for `patience`
 // iterations; an impossible improvement (99 %) stops it after the first patience window,
 // and the cap holds otherwise.

@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -47,6 +48,7 @@ std::uint64_t key(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0) {
 
 constexpr std::uint64_t kPermutationTag = 0x7065726d;  // "perm"
 constexpr std::uint64_t kCropTag = 0x63726f70;         // "crop"
+constexpr std::uint64_t kJitterTag = 0x6a697474;       // "jitt"
 
 // A sample's image decoded as stored (at its camera's size when known) and resized.
 std::shared_ptr<const RgbImage> decode_resized(const PoseSample& sample, int resize) {
@@ -55,11 +57,13 @@ std::shared_ptr<const RgbImage> decode_resized(const PoseSample& sample, int res
 }
 
 // The batch of samples[indices[k]]: `image(i)` gives sample i's resized image and
-// `corner(k, image)` the top-left corner of slot k's crop in it. Both BatchLoader's workers and
-// make_batch build batches here, so the two agree bit for bit.
+// `corner(k, image)` the top-left corner of slot k's crop in it, `photometric(k)` its colour
+// jitter (none when empty). Both BatchLoader's workers and make_batch build batches here, so the
+// two agree bit for bit.
 Batch assemble(const std::vector<PoseSample>& samples, std::vector<std::size_t> indices, const LoaderOptions& options,
                const std::function<std::shared_ptr<const RgbImage>(std::size_t)>& image_of,
-               const std::function<std::pair<int, int>(std::int64_t, const RgbImage&)>& corner) {
+               const std::function<std::pair<int, int>(std::int64_t, const RgbImage&)>& corner,
+               const std::function<std::optional<Photometric>(std::int64_t)>& photometric) {
   Batch b;
   b.indices = std::move(indices);
   const auto n = static_cast<std::int64_t>(b.indices.size());
@@ -85,7 +89,9 @@ Batch assemble(const std::vector<PoseSample>& samples, std::vector<std::size_t> 
     }
     const auto [x0, y0] = corner(k, *image);
     b.crops.emplace_back(x0, y0);
-    b.images[k].copy_(crop_to_tensor(*image, x0, y0, crop, crop));
+    const auto change = photometric(k);
+    b.images[k].copy_(change ? crop_to_tensor(*image, x0, y0, crop, crop, *change)
+                             : crop_to_tensor(*image, x0, y0, crop, crop));
     for (int d = 0; d < 3; ++d) x[k][d] = static_cast<float>(s.centre[d]);
     for (int d = 0; d < 4; ++d) q[k][d] = static_cast<float>(s.q[d]);
     if (with_points) {
@@ -191,6 +197,14 @@ struct BatchLoader::State {
           const int x0 = static_cast<int>(stream.below(static_cast<std::uint64_t>(image.width - crop) + 1));
           const int y0 = static_cast<int>(stream.below(static_cast<std::uint64_t>(image.height - crop) + 1));
           return {x0, y0};
+        },
+        [&](std::int64_t k) -> std::optional<Photometric> {
+          if (!options.random_crop || !(options.color_jitter > 0)) return std::nullopt;
+          Stream stream(key(options.seed ^ kJitterTag, static_cast<std::uint64_t>(iteration),
+                            static_cast<std::uint64_t>(shard.begin + k)));
+          double u[5];
+          for (double& x : u) x = static_cast<double>(stream.next() >> 11) * 0x1.0p-53;
+          return photometric_from_uniforms(options.color_jitter, u);
         });
     b.iteration = iteration;
     return b;
@@ -337,7 +351,8 @@ Batch make_batch(const std::vector<PoseSample>& samples, const std::vector<std::
                                       std::to_string(image.height));
         }
         return corners[static_cast<std::size_t>(k)];
-      });
+      },
+      [](std::int64_t) { return std::optional<Photometric>(); });
 }
 
 std::pair<int, int> resized_size(const PoseSample& sample, int resize) {

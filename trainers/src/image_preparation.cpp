@@ -121,4 +121,35 @@ torch::Tensor crop_to_tensor(const RgbImage& image, int x0, int y0, int w, int h
   return out;
 }
 
+Photometric photometric_from_uniforms(double strength, const double (&u)[5]) {
+  const double s = strength;
+  Photometric p;
+  p.gain = 1 + s * (2 * u[0] - 1);
+  p.gamma = std::exp(s * (2 * u[1] - 1));
+  for (int c = 0; c < 3; ++c) p.cast[c] = 1 + 0.4 * s * (2 * u[2 + c] - 1);
+  return p;
+}
+
+float photometric_value(float v, double gain, double gamma) {
+  const double unit = std::clamp(0.5 * (v + 1.0), 0.0, 1.0);
+  return static_cast<float>(2 * std::min(1.0, gain * std::pow(unit, gamma)) - 1);
+}
+
+torch::Tensor crop_to_tensor(const RgbImage& image, int x0, int y0, int w, int h, const Photometric& p) {
+  torch::Tensor out = crop_to_tensor(image, x0, y0, w, h);
+  // Pixels are bytes, so one table of 256 values per channel does the work of a pow per pixel.
+  float table[3][256];
+  for (int c = 0; c < 3; ++c) {
+    for (int b = 0; b < 256; ++b) table[c][b] = photometric_value(b / 127.5f - 1.0f, p.gain * p.cast[c], p.gamma);
+  }
+  float* v = out.data_ptr<float>();
+  for (int c = 0; c < 3; ++c) {
+    for (int y = 0; y < h; ++y) {
+      const std::uint8_t* row = image.rgb.data() + (static_cast<std::size_t>(y0 + y) * image.width + x0) * 3 + c;
+      for (int x = 0; x < w; ++x, row += 3) *v++ = table[c][*row];
+    }
+  }
+  return out;
+}
+
 }  // namespace geomloss::trainers

@@ -79,6 +79,7 @@ nlohmann::json TrainSettings::to_json() const {
           {"batch", batch},
           {"lr", lr},
           {"s_lr", s_lr},
+          {"lr_drop", lr_drop},
           {"iterations", iterations},
           {"epochs", epochs},
           {"until_converged", until_converged},
@@ -86,6 +87,7 @@ nlohmann::json TrainSettings::to_json() const {
           {"min_improvement", min_improvement},
           {"resize", resize},
           {"crop", crop},
+          {"color_jitter", color_jitter},
           {"threads", threads},
           {"workers", workers},
           {"device", device},
@@ -120,6 +122,7 @@ TrainSettings TrainSettings::from_json(const nlohmann::json& j) {
   s.batch = j.value("batch", s.batch);
   s.lr = j.value("lr", s.lr);
   s.s_lr = j.value("s_lr", s.s_lr);
+  s.lr_drop = j.value("lr_drop", s.lr_drop);
   s.iterations = j.value("iterations", s.iterations);
   s.epochs = j.value("epochs", s.epochs);
   s.until_converged = j.value("until_converged", s.until_converged);
@@ -127,6 +130,7 @@ TrainSettings TrainSettings::from_json(const nlohmann::json& j) {
   s.min_improvement = j.value("min_improvement", s.min_improvement);
   s.resize = j.value("resize", s.resize);
   s.crop = j.value("crop", s.crop);
+  s.color_jitter = j.value("color_jitter", s.color_jitter);
   s.threads = j.value("threads", s.threads);
   s.workers = j.value("workers", s.workers);
   s.device = j.value("device", s.device);
@@ -185,6 +189,11 @@ void validate(const TrainSettings& s) {
   if (s.finetune_iterations < 0) fail("--finetune-iterations must not be negative");
   if (s.finetune_iterations > 0 && !s.two_step) {
     fail("--finetune-iterations is the length of --two-step's reprojection stage: use it with --two-step");
+  }
+  if (!(s.color_jitter >= 0 && s.color_jitter <= 1)) fail("--color-jitter must be in [0, 1]");
+  if (!(s.lr_drop >= 0 && s.lr_drop < 1)) fail("--lr-drop must be in [0, 1)");
+  if (s.lr_drop > 0 && s.until_converged) {
+    fail("--lr-drop needs each stage's length: it cannot be combined with --until-converged");
   }
   if (!(s.s_lr >= 0)) fail("--s-lr must not be negative (0: the same rate as --lr)");
   if (s.patience <= 0) fail("--patience must be positive");
@@ -620,6 +629,7 @@ class TrainingRun {
     lo.crop = settings_.crop;
     lo.random_crop = true;
     lo.shuffle = true;
+    lo.color_jitter = settings_.color_jitter;
     lo.seed = settings_.seed;
     lo.workers = settings_.workers;
     lo.cache_mib = settings_.cache_mib;
@@ -679,7 +689,7 @@ class TrainingRun {
   }
 
   // The log line of the steps since the last one.
-  nlohmann::json log_entry(LossKind loss, std::int64_t finished, const Window& window) const {
+  nlohmann::json log_entry(LossKind loss, std::int64_t finished, const Window& window, double lr) const {
     const double secs = std::chrono::duration<double>(Clock::now() - window.start).count();
     const double n = static_cast<double>(window.steps);
     const double images_per_s = secs > 0 ? n * settings_.batch / secs : 0.0;  // of the global batch
@@ -687,7 +697,7 @@ class TrainingRun {
                         {"loss", window.loss / n},
                         {"loss_x", window.loss_x / n},
                         {"loss_q", window.loss_q / n},
-                        {"lr", settings_.lr},
+                        {"lr", lr},
                         {"images_per_s", images_per_s}};
     if (comm_) {
       e["world_size"] = comm_->world_size();
@@ -769,7 +779,13 @@ class TrainingRun {
     Window window;
     model_->train();
     if (settings_.freeze_batch_norm) freeze_batch_norm(*model_);
+    // --lr-drop: the network's rate from this iteration of the stage on is a tenth of --lr.
+    const std::int64_t drop_at =
+        stage_end - static_cast<std::int64_t>(std::llround(settings_.lr_drop * static_cast<double>(stage_end - stage_begin)));
+    double network_lr = settings_.lr;
     for (; it < stage_end; ++it) {
+      network_lr = it >= drop_at ? 0.1 * settings_.lr : settings_.lr;
+      static_cast<torch::optim::AdamOptions&>(optimizer.param_groups()[0].options()).lr(network_lr);
       const Batch b = loader_->get(it);
       // As DistributedDataParallel's broadcast_buffers: rank 0's running statistics.
       if (comm_) broadcast_from_rank0(*comm_, model_->buffers());
@@ -796,7 +812,7 @@ class TrainingRun {
       ++done_here_;
       const std::int64_t finished = it + 1;
       if (finished % settings_.log_every == 0 || finished == stage_end) {
-        const nlohmann::json e = log_entry(loss, finished, window);
+        const nlohmann::json e = log_entry(loss, finished, window, network_lr);
         if (log_) log_->append(e);
         stage_log.push_back(e);
         report_progress(loss, finished, e);

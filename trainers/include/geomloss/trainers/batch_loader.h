@@ -2,7 +2,7 @@
 //
 // Determinism: the batch of iteration i (which images, which crops) is a pure function of
 // (seed, i): epochs are seeded permutations, crops are drawn from a generator seeded by
-// (seed, i, slot). So a resumed run sees exactly the batches an uninterrupted one would, and
+// (seed, i, slot), and so is each image's colour jitter when it is on. So a resumed run sees exactly the batches an uninterrupted one would, and
 // the number of worker threads changes nothing.
 #pragma once
 
@@ -24,6 +24,9 @@ struct LoaderOptions {
   int crop = 224;
   bool random_crop = true;     // false: centre crops, images in list order (evaluation)
   bool shuffle = true;         // random order per epoch (training)
+  // With random_crop: each image's colour jitter of this strength (photometric_from_uniforms in
+  // image_preparation.h; 0: none, as the paper trains).
+  double color_jitter = 0;
   std::uint64_t seed = 0;
   int workers = 2;             // decoding/augmentation threads
   int prefetch = 2;            // batches prepared ahead
@@ -66,7 +69,8 @@ struct Batch {
 
 // The batch of samples[indices[k]] cropped at corners[k] (top-left, in the image resized by
 // options.resize), built on the calling thread with the very code BatchLoader's workers run, so
-// it equals the loader's batch of the same images and crops bit for bit. Images are decoded
+// it equals the loader's batch of the same images and crops bit for bit (without colour jitter:
+// make_batch applies none). Images are decoded
 // each time (no cache). std::invalid_argument when the sizes differ, an index is out of range or
 // a crop leaves its resized image; the errors of read_rgb for an unreadable image.
 Batch make_batch(const std::vector<PoseSample>& samples, const std::vector<std::size_t>& indices,

@@ -61,4 +61,24 @@ RgbImage resize_shortest_side(const RgbImage& image, int shortest);
 // value p / 127.5 - 1. std::invalid_argument when the crop leaves the image.
 torch::Tensor crop_to_tensor(const RgbImage& image, int x0, int y0, int w, int h);
 
+// A photometric change of one training image (colour jitter): each channel c of a pixel with
+// value v in [0, 1] becomes min(1, gain * cast[c] * v^gamma). It mimics a change of exposure,
+// tone curve and white balance, so a network cannot tell sequences apart by their lighting.
+struct Photometric {
+  double gain = 1, gamma = 1;
+  double cast[3] = {1, 1, 1};
+};
+
+// The change of `strength` s drawn from three uniform numbers in [0, 1) per parameter:
+// gain in [1 - s, 1 + s], gamma = e^u with u in [-s, s], cast[c] in [1 - 0.4 s, 1 + 0.4 s]
+// (s = 0.25 spans the synthetic scenes' per-sequence lighting).
+Photometric photometric_from_uniforms(double strength, const double (&u)[5]);
+
+// The value v in [-1, 1] (crop_to_tensor's scale) of one channel after gain (gain * cast[c])
+// and gamma.
+float photometric_value(float v, double gain, double gamma);
+
+// crop_to_tensor's crop with p applied to every pixel.
+torch::Tensor crop_to_tensor(const RgbImage& image, int x0, int y0, int w, int h, const Photometric& p);
+
 }  // namespace geomloss::trainers

@@ -41,6 +41,9 @@ struct TrainSettings {
   int batch = 64;
   double lr = 1e-4;
   double s_lr = 0;                 // Adam rate of s_x, s_q (0: lr, the paper's shared rate)
+  // The last lr_drop of each stage's iterations run at lr / 10 (PyTorch's MultiStepLR with
+  // one milestone and gamma 0.1); a separate s_lr keeps its rate. 0: constant, as the paper.
+  double lr_drop = 0;
   std::int64_t iterations = 0;     // per stage (the first, with two_step); 0: from epochs
   double epochs = 0;               // used when iterations == 0
   // Stop a stage once its smoothed training loss has not improved by min_improvement
@@ -51,6 +54,7 @@ struct TrainSettings {
   double min_improvement = 0.01;
   int resize = 256;
   int crop = 224;
+  double color_jitter = 0;         // strength of each training image's colour jitter (0: none)
   int threads = 0;                 // intra-op threads (0: all cores)
   int workers = 2;                 // data loader threads
   std::string device = "cpu";      // "cpu" or "cuda"
