@@ -36,6 +36,8 @@ class Stream {
   std::uint64_t below(std::uint64_t n) {
     return static_cast<std::uint64_t>((static_cast<unsigned __int128>(next()) * n) >> 64);
   }
+  // Uniform in [0, 1) from the top 53 bits.
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
  private:
   util::SplitMix64 bits_;
@@ -203,7 +205,7 @@ struct BatchLoader::State {
           Stream stream(key(options.seed ^ kJitterTag, static_cast<std::uint64_t>(iteration),
                             static_cast<std::uint64_t>(shard.begin + k)));
           double u[5];
-          for (double& x : u) x = static_cast<double>(stream.next() >> 11) * 0x1.0p-53;
+          for (double& x : u) x = stream.uniform();
           return photometric_from_uniforms(options.color_jitter, u);
         });
     b.iteration = iteration;

@@ -1,6 +1,7 @@
 #include "geomloss/trainers/image_preparation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -98,7 +99,12 @@ RgbImage resize_shortest_side(const RgbImage& image, int shortest) {
   return out;
 }
 
-torch::Tensor crop_to_tensor(const RgbImage& image, int x0, int y0, int w, int h) {
+namespace {
+
+// A value per byte for each channel: a crop's pixels go through these tables.
+using ChannelTables = std::array<std::array<float, 256>, 3>;
+
+torch::Tensor crop_through(const RgbImage& image, int x0, int y0, int w, int h, const ChannelTables& table) {
   if (x0 < 0 || y0 < 0 || w <= 0 || h <= 0 || x0 + w > image.width || y0 + h > image.height) {
     throw std::invalid_argument("crop_to_tensor: crop " + std::to_string(w) + "x" + std::to_string(h) +
                                 " at (" + std::to_string(x0) + ", " + std::to_string(y0) +
@@ -109,16 +115,40 @@ torch::Tensor crop_to_tensor(const RgbImage& image, int x0, int y0, int w, int h
   float* r = out.data_ptr<float>();
   float* g = r + static_cast<std::size_t>(w) * h;
   float* b = g + static_cast<std::size_t>(w) * h;
-  constexpr float kScale = 1.0f / 127.5f;
   for (int y = 0; y < h; ++y) {
     const std::uint8_t* row = image.rgb.data() + (static_cast<std::size_t>(y0 + y) * image.width + x0) * 3;
     for (int x = 0; x < w; ++x, row += 3) {
-      *r++ = row[0] * kScale - 1.0f;
-      *g++ = row[1] * kScale - 1.0f;
-      *b++ = row[2] * kScale - 1.0f;
+      *r++ = table[0][row[0]];
+      *g++ = table[1][row[1]];
+      *b++ = table[2][row[2]];
     }
   }
   return out;
+}
+
+// Byte p on the network's scale, p / 127.5 - 1.
+float unit_scale(int p) {
+  constexpr float kScale = 1.0f / 127.5f;
+  return static_cast<float>(p) * kScale - 1.0f;
+}
+
+// One channel's value v in [-1, 1] after gain (gain * cast[c]) and gamma.
+float photometric_value(float v, double gain, double gamma) {
+  const double unit = std::clamp(0.5 * (v + 1.0), 0.0, 1.0);
+  return static_cast<float>(2 * std::min(1.0, gain * std::pow(unit, gamma)) - 1);
+}
+
+}  // namespace
+
+torch::Tensor crop_to_tensor(const RgbImage& image, int x0, int y0, int w, int h) {
+  static const ChannelTables identity = [] {
+    ChannelTables t{};
+    for (auto& channel : t) {
+      for (int p = 0; p < 256; ++p) channel[static_cast<std::size_t>(p)] = unit_scale(p);
+    }
+    return t;
+  }();
+  return crop_through(image, x0, y0, w, h, identity);
 }
 
 Photometric photometric_from_uniforms(double strength, const double (&u)[5]) {
@@ -130,26 +160,15 @@ Photometric photometric_from_uniforms(double strength, const double (&u)[5]) {
   return p;
 }
 
-float photometric_value(float v, double gain, double gamma) {
-  const double unit = std::clamp(0.5 * (v + 1.0), 0.0, 1.0);
-  return static_cast<float>(2 * std::min(1.0, gain * std::pow(unit, gamma)) - 1);
-}
-
 torch::Tensor crop_to_tensor(const RgbImage& image, int x0, int y0, int w, int h, const Photometric& p) {
-  torch::Tensor out = crop_to_tensor(image, x0, y0, w, h);
-  // Pixels are bytes, so one table of 256 values per channel does the work of a pow per pixel.
-  float table[3][256];
-  for (int c = 0; c < 3; ++c) {
-    for (int b = 0; b < 256; ++b) table[c][b] = photometric_value(b / 127.5f - 1.0f, p.gain * p.cast[c], p.gamma);
-  }
-  float* v = out.data_ptr<float>();
-  for (int c = 0; c < 3; ++c) {
-    for (int y = 0; y < h; ++y) {
-      const std::uint8_t* row = image.rgb.data() + (static_cast<std::size_t>(y0 + y) * image.width + x0) * 3 + c;
-      for (int x = 0; x < w; ++x, row += 3) *v++ = table[c][*row];
+  // Pixels are bytes, so a table of 256 values per channel does the work of a pow per pixel.
+  ChannelTables table;
+  for (std::size_t c = 0; c < 3; ++c) {
+    for (int b = 0; b < 256; ++b) {
+      table[c][static_cast<std::size_t>(b)] = photometric_value(unit_scale(b), p.gain * p.cast[c], p.gamma);
     }
   }
-  return out;
+  return crop_through(image, x0, y0, w, h, table);
 }
 
 }  // namespace geomloss::trainers

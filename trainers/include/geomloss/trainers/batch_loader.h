@@ -1,9 +1,9 @@
 // Batches of samples for training and evaluation, built on worker threads.
 //
 // Determinism: the batch of iteration i (which images, which crops) is a pure function of
-// (seed, i): epochs are seeded permutations, crops are drawn from a generator seeded by
-// (seed, i, slot), and so is each image's colour jitter when it is on. So a resumed run sees exactly the batches an uninterrupted one would, and
-// the number of worker threads changes nothing.
+// (seed, i): epochs are seeded permutations, crops (and colour jitter, when on) are drawn from
+// generators seeded by (seed, i, slot). So a resumed run sees exactly the batches an
+// uninterrupted one would, and the number of worker threads changes nothing.
 #pragma once
 
 #include <cstddef>
@@ -70,9 +70,9 @@ struct Batch {
 // The batch of samples[indices[k]] cropped at corners[k] (top-left, in the image resized by
 // options.resize), built on the calling thread with the very code BatchLoader's workers run, so
 // it equals the loader's batch of the same images and crops bit for bit (without colour jitter:
-// make_batch applies none). Images are decoded
-// each time (no cache). std::invalid_argument when the sizes differ, an index is out of range or
-// a crop leaves its resized image; the errors of read_rgb for an unreadable image.
+// make_batch applies none). Images are decoded each time (no cache). std::invalid_argument when the
+// sizes differ, an index is out of range or a crop leaves its resized image; the errors of read_rgb
+// for an unreadable image.
 Batch make_batch(const std::vector<PoseSample>& samples, const std::vector<std::size_t>& indices,
                  const std::vector<std::pair<int, int>>& corners, const LoaderOptions& options);
 

@@ -74,10 +74,6 @@ struct Photometric {
 // (s = 0.25 spans the synthetic scenes' per-sequence lighting).
 Photometric photometric_from_uniforms(double strength, const double (&u)[5]);
 
-// The value v in [-1, 1] (crop_to_tensor's scale) of one channel after gain (gain * cast[c])
-// and gamma.
-float photometric_value(float v, double gain, double gamma);
-
 // crop_to_tensor's crop with p applied to every pixel.
 torch::Tensor crop_to_tensor(const RgbImage& image, int x0, int y0, int w, int h, const Photometric& p);
 

@@ -11,10 +11,10 @@ namespace geomloss::trainers {
 inline const std::vector<std::string>& train_option_names() {
   static const std::vector<std::string> names = {
       "data", "out", "loss", "beta", "norm", "init", "two-step", "finetune-iterations", "backbone", "pretrained",
-      "batch", "lr", "s-lr", "lr-drop", "iterations", "epochs", "until-converged", "patience", "min-improvement", "resize", "crop",
-      "color-jitter", "threads", "workers", "device", "seed", "points-per-image", "identity-intrinsics", "freeze-batch-norm",
-      "log-every", "checkpoint-every", "cache-mib", "dist-url", "rank", "world-size", "dist-backend", "dist-timeout",
-      "resume", "allow-other-dataset", "quiet"};
+      "batch", "lr", "s-lr", "lr-drop", "iterations", "epochs", "until-converged", "patience", "min-improvement",
+      "resize", "crop", "color-jitter", "threads", "workers", "device", "seed", "points-per-image",
+      "identity-intrinsics", "freeze-batch-norm", "log-every", "checkpoint-every", "cache-mib", "dist-url", "rank",
+      "world-size", "dist-backend", "dist-timeout", "resume", "allow-other-dataset", "quiet"};
   return names;
 }
 
@@ -27,9 +27,9 @@ inline bool is_train_flag(const std::string& name) {
 // Options whose value is a number (the others take a word: loss, norm, backbone, device, ...).
 inline bool is_train_number(const std::string& name) {
   static const std::vector<std::string> numbers = {
-      "beta", "finetune-iterations", "batch", "lr", "s-lr", "lr-drop", "iterations", "epochs", "patience", "min-improvement",
-      "resize", "crop", "color-jitter", "threads", "workers", "seed", "points-per-image", "log-every", "checkpoint-every", "cache-mib",
-      "rank", "world-size", "dist-timeout"};
+      "beta", "finetune-iterations", "batch", "lr", "s-lr", "lr-drop", "iterations", "epochs", "patience",
+      "min-improvement", "resize", "crop", "color-jitter", "threads", "workers", "seed", "points-per-image",
+      "log-every", "checkpoint-every", "cache-mib", "rank", "world-size", "dist-timeout"};
   for (const auto& n : numbers) {
     if (n == name) return true;
   }
