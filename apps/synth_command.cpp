@@ -129,7 +129,8 @@ void add_synth_command(CLI::App& app) {
       ->check(CLI::Range(1.0, 170.0))
       ->capture_default_str();
   cmd->add_flag("--no-nuisances", o->no_nuisances, "Switch every nuisance off (clean renders)");
-  cmd->add_flag("--no-lighting", o->no_lighting, "No per-sequence lighting change (gain, gamma, colour cast)");
+  cmd->add_flag("--no-lighting", o->no_lighting,
+                "No lighting change (gain, gamma, colour cast: per sequence and its drift over time)");
   cmd->add_flag("--no-noise", o->no_noise, "No sensor noise");
   cmd->add_flag("--no-motion-blur", o->no_motion_blur, "No motion blur");
   cmd->add_flag("--no-occluders", o->no_occluders, "No moving occluders (pedestrians, ...)");

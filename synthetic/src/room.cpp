@@ -664,25 +664,27 @@ SyntheticDataset make_room(const PresetOptions& o) {
   po.threads = o.threads;
   ds.points = sample_scene_points(ds.scene, po);
 
-  // Each sequence walks a loop around the middle of the room (7-Scenes' sequences are sweeps
-  // of one space from around it), the camera in hand looking ahead along the loop or turned
-  // in towards the furniture or out towards the walls. Loops differ in size, height and
-  // direction; a test loop lies between training loops (about 0.2 m from the nearest in
-  // size and height) and goes both ways round, as two training loops go each way.
+  // Each sequence walks a loop around the middle of the room twice (7-Scenes' sequences are
+  // sweeps of one space from around it), the camera in hand panning from ahead along the loop
+  // to turned in towards the furniture and out towards the walls. Loops differ in size, height
+  // and direction: each training size and height is walked both ways round, so every view
+  // direction recurs at every place; a test loop lies between training loops (about 0.2 m from
+  // the nearest in size and height) and goes both ways round too.
   struct Loop {
     double scale, height;
     int direction;  // +1 counter-clockwise seen from above
   };
-  const std::vector<Loop> train_loops = {{0.6, 1.25, 1}, {1.0, 1.25, -1}, {0.6, 1.6, -1}, {1.0, 1.6, 1}};
-  const std::vector<Loop> test_loops = {{0.8, 1.42, 1}, {0.8, 1.42, -1}};
-  const int n_train = std::clamp(o.train_sequences > 0 ? o.train_sequences : 4, 1, static_cast<int>(train_loops.size()));
+  const std::vector<Loop> train_loops = {{0.8, 1.25, 1}, {1.2, 1.25, -1}, {0.8, 1.6, -1}, {1.2, 1.6, 1},
+                                         {0.8, 1.25, -1}, {1.2, 1.25, 1}, {0.8, 1.6, 1}, {1.2, 1.6, -1}};
+  const std::vector<Loop> test_loops = {{1.0, 1.42, 1}, {1.0, 1.42, -1}};
+  const int n_train = std::clamp(o.train_sequences > 0 ? o.train_sequences : 8, 1, static_cast<int>(train_loops.size()));
   const int n_test = std::clamp(o.test_sequences > 0 ? o.test_sequences : 2, 0, static_cast<int>(test_loops.size()));
   const int frames = o.frames_per_sequence > 0 ? o.frames_per_sequence : 64;
   Rng traj(hash_seed({o.seed, 0x2003ULL}));
   int index = 0;
   for (int s = 0; s < n_train + n_test; ++s) {
     const Loop loop = s < n_train ? train_loops[static_cast<std::size_t>(s)] : test_loops[static_cast<std::size_t>(s - n_train)];
-    const double duration = 40.0;
+    const double duration = 80.0;
     const auto nr = detail::SmoothNoise::make(traj, 0.04, 0.05), nz = detail::SmoothNoise::make(traj, 0.04, 0.04);
     const auto npitch = detail::SmoothNoise::make(traj, deg(8), 0.05);
     const auto nroll = detail::SmoothNoise::make(traj, deg(3), 0.08);
@@ -691,18 +693,13 @@ SyntheticDataset make_room(const PresetOptions& o) {
     const auto shake_pitch = detail::SmoothNoise::make(traj, deg(0.8), 2.1);
     const auto shake_pos = detail::SmoothNoise::make(traj, 0.004, 1.5);
     const double phase0 = traj.uniform(0, 2 * kPi);
-    const double laps = traj.uniform(0.9, 1.1);  // about one lap per sequence
-    detail::Keyframes look;  // ahead, turned in, turned out
-    look.period = 6;
-    look.blend = 0.5;
-    for (int k = 0; k <= static_cast<int>(duration / look.period) + 1; ++k) {
-      const double u = traj.uniform();
-      const double base = u < 0.5 ? 0.0 : u < 0.75 ? deg(55) : deg(-55);
-      look.values.push_back(loop.direction * base + deg(traj.uniform(-20, 20)));
-    }
+    const double laps = traj.uniform(1.8, 2.2);  // about two laps per sequence
+    const double pan_amplitude = deg(traj.uniform(50, 65)), pan_period = traj.uniform(7, 10);
+    const double pan_phase = traj.uniform(0, 2 * kPi);
+    auto look = [=](double t) { return pan_amplitude * std::sin(2 * kPi * t / pan_period + pan_phase); };
     auto pose_at = [=](double t) {
       const double a = phase0 + loop.direction * 2 * kPi * laps * t / duration;
-      const double rx = 1.05 * loop.scale * (1 + nr(t)), ry = 0.45 * loop.scale * (1 + nr(t + 5.0));
+      const double rx = 1.05 * loop.scale * (1 + nr(t)), ry = 0.65 * loop.scale * (1 + nr(t + 5.0));
       const Eigen::Vector3d c(2.0 + rx * std::cos(a) + shake_pos(t), 1.25 + ry * std::sin(a) + shake_pos(t + 3.0),
                               loop.height + nz(t));
       // Ahead along the loop: the tangent of the ellipse in the direction of travel.

@@ -487,11 +487,14 @@ SyntheticDataset make_street(const PresetOptions& o) {
   const double facade_density = 32 * ts, ground_density = 24 * ts, object_density = 64 * ts;
 
   // Training walks along the street in both directions on both sides, and across it; each
-  // test walk runs between two training walks going its way and the other (3 m from each), as
-  // Cambridge's test sequences are other walks through the same street.
-  const std::vector<Path> train_paths = {{{-44, -13}, {44, -13}}, {{44, 12}, {-44, 12}}, {{44, -7}, {-44, -7}},
-                                         {{-44, 6}, {44, 6}},     {{-20, -16}, {-20, 16}}, {{22, 16}, {22, -16}}};
-  const std::vector<Path> test_paths = {{{-44, -10}, {44, -10}}, {{-44, 9}, {44, 9}}, {{44, 15.5}, {-44, 15.5}}};
+  // test walk runs between two training walks, one going its way and one the other (3.3 m
+  // from each), as Cambridge's test sequences are other walks through the same street. The first
+  // two training walks are the two either side of the first test walk (tests that take fewer
+  // walks take the first ones).
+  const std::vector<Path> train_paths = {{{-44, -14.3}, {44, -14.3}}, {{44, -7.7}, {-44, -7.7}},
+                                         {{44, 14.3}, {-44, 14.3}},   {{-44, 7.7}, {44, 7.7}},
+                                         {{-20, -16}, {-20, 16}},     {{22, 16}, {22, -16}}};
+  const std::vector<Path> test_paths = {{{-44, -11}, {44, -11}}, {{44, 11}, {-44, 11}}, {{-44, 11}, {44, 11}}};
   std::vector<Path> all_paths = train_paths;
   all_paths.insert(all_paths.end(), test_paths.begin(), test_paths.end());
 
@@ -630,7 +633,7 @@ SyntheticDataset make_street(const PresetOptions& o) {
   // Pedestrians.
   for (int k = 0; k < 16; ++k) {
     Occluder p;
-    const double lanes[] = {-15.8, -11.6, -8.6, -5.2, 5.2, 7.4, 10.6, 13.9, 16.4};
+    const double lanes[] = {-15.8, -12.5, -9.5, -5.2, 5.2, 9.5, 12.5, 15.8, 16.4};  // between the walks
     if (k < 11) {
       const double y = lanes[rng.below(9)];
       const double x0 = rng.uniform(-45, 20);
@@ -722,27 +725,15 @@ SyntheticDataset make_street(const PresetOptions& o) {
     const auto pitch = detail::SmoothNoise::make(traj, deg(4), 0.1);
     const auto roll = detail::SmoothNoise::make(traj, deg(2), 0.2);
     const double bob_phase = traj.uniform(0, 2 * kPi);
-    detail::Keyframes look;
-    look.period = 7;
-    look.blend = 0.5;
-    // Walkers look where they go half the time and at the shop fronts either side (or back)
-    // otherwise: the sideways views give an SfM pipeline its parallax (a walk that only looks
-    // ahead barely triangulates: COLMAP registered 17 of 40 frames of one), as Cambridge's
-    // videos pan across the facades.
-    for (int k = 0; k <= static_cast<int>(duration / look.period) + 1; ++k) {
-      const double u = traj.uniform();
-      double base = 0;
-      if (u < 0.5) {
-        base = 0;
-      } else if (u < 0.7) {
-        base = deg(90);
-      } else if (u < 0.9) {
-        base = deg(-90);
-      } else {
-        base = deg(180);
-      }
-      look.values.push_back(base + deg(traj.uniform(-25, 25)));
-    }
+    // The walker films as they go, panning from one side of the street to the other and back
+    // (as Cambridge's videos pan across the facades), so each view direction recurs every few
+    // metres along every walk. (Views held in one of four directions for seconds at a time
+    // left stretches of a walk with, say, no view to the right; PoseNet's street error was
+    // 13.6 m with them and 11.5 m with the pan, in one pilot each: a design choice, not a
+    // comparison over seeds.)
+    const double pan_amplitude = deg(traj.uniform(85, 100)), pan_period = traj.uniform(12, 16);
+    const double pan_phase = traj.uniform(0, 2 * kPi);
+    auto look = [=](double t) { return pan_amplitude * std::sin(2 * kPi * t / pan_period + pan_phase); };
     auto pose_at = [=](double t) {
       const double along = std::clamp(t, 0.0, duration) * speed;
       const Eigen::Vector2d p = path.a + dir * along + normal * lateral(t);

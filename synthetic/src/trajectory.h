@@ -57,19 +57,47 @@ struct Keyframes {
   }
 };
 
+// A sequence's own lighting: within +-4 % of gain and gamma and +-2 % of colour. Within a
+// sequence the lighting drifts (lighting_drift). Lightings fixed per sequence and as far apart
+// as +-25 % of gain let a network trained from scratch on a handful of sequences tell them
+// apart by their lighting alone: PoseNet on the street then put a test walk near the training
+// walk whose lighting it resembled (median error 24 m; 9.7 m with the lighting off), which
+// colour jitter in training did not undo (17 m at strength 0.25).
 inline Lighting random_lighting(Rng& rng) {
   Lighting l;
-  l.gain = rng.uniform(0.75, 1.25);
-  l.gamma = rng.uniform(0.8, 1.25);
-  for (double& c : l.cast) c = rng.uniform(0.9, 1.1);
+  l.gain = rng.uniform(0.96, 1.04);
+  l.gamma = rng.uniform(0.96, 1.04);
+  for (double& c : l.cast) c = rng.uniform(0.98, 1.02);
   return l;
 }
 
+// Clouds passing and the camera's auto exposure: the lighting changes slowly over a sequence
+// (gain within +-15 %, gamma +-10 %, colour +-4 %, over tens of seconds), the same in law for
+// every sequence, so over a walk it averages out and says nothing of which walk it is.
+struct LightingDrift {
+  SmoothNoise gain, gamma, cast[3];
+  static LightingDrift make(Rng& rng) {
+    LightingDrift d;
+    d.gain = SmoothNoise::make(rng, 0.15, 1.0 / 40);
+    d.gamma = SmoothNoise::make(rng, 0.1, 1.0 / 50);
+    for (auto& c : d.cast) c = SmoothNoise::make(rng, 0.04, 1.0 / 60);
+    return d;
+  }
+  Lighting at(const Lighting& base, double t) const {
+    Lighting l = base;
+    l.gain *= 1 + gain(t);
+    l.gamma *= std::exp(gamma(t));
+    for (int c = 0; c < 3; ++c) l.cast[static_cast<std::size_t>(c)] *= 1 + cast[c](t);
+    return l;
+  }
+};
+
 // Frames at times (i + 0.5) * duration / n of the trajectory pose(t), t in seconds from the
-// sequence start; frame.time adds `time_offset` (the sequence's clock on the scene's time line).
+// sequence start; frame.time adds `time_offset` (the sequence's clock on the scene's time line)
+// and frame.lighting is lighting(t).
 inline std::vector<Frame> sample_frames(const std::function<Pose(double)>& pose, double duration, int n,
                                         double exposure_s, double time_offset, int sequence, int first_index,
-                                        const Lighting& lighting) {
+                                        const std::function<Lighting(double)>& lighting) {
   std::vector<Frame> frames;
   frames.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
@@ -82,7 +110,7 @@ inline std::vector<Frame> sample_frames(const std::function<Pose(double)>& pose,
     f.pose = pose(t);
     f.exposure_start = pose(t - 0.5 * exposure_s);
     f.exposure_end = pose(t + 0.5 * exposure_s);
-    f.lighting = lighting;
+    f.lighting = lighting(t);
     frames.push_back(f);
   }
   return frames;
@@ -101,10 +129,14 @@ inline Sequence make_sequence(const std::function<Pose(double)>& pose_at, double
   seq.test = test;
   seq.name = std::string(test ? "test" : "train") + "_" + std::to_string(k);
   seq.lighting = s == 0 ? Lighting{} : random_lighting(traj);
+  // The drift from a generator of its own, so the trajectories drawn after it stay as they were.
+  Rng drift_rng(hash_seed({o.seed, 0x6c69676874ULL, static_cast<std::uint64_t>(s)}));
+  const LightingDrift drift = LightingDrift::make(drift_rng);
   const int total = test ? o.test_frames : o.train_frames;
   const int n_frames = total < 0 ? frames_per_sequence : spread_frames(total, test ? n_test : n_train, k);
+  const Lighting base = seq.lighting;
   seq.frames = sample_frames(pose_at, duration, n_frames, exposure_s, 1000.0 * s, s, *next_index,
-                             seq.lighting);
+                             [&](double t) { return drift.at(base, t); });
   *next_index += n_frames;
   return seq;
 }

@@ -25,7 +25,7 @@ cv::Mat to_gray(const gs::RgbImage& im) {
 TEST(LocalizerFailures, BlankNoiseEmptyAndUnrelatedQueriesFailWhileAStreetImageLocalises) {
   TempDir tmp("localizer_failures");
   StreetSize size;
-  size.train_frames = 12;
+  size.train_frames = 40;  // 4.4 m apart on each walk: sparser, the panning views share too little
   size.test_frames = 2;
   const datasets::Dataset dataset = write_small_street(tmp.path() / "street", size);
   const gl::Localizer localizer(

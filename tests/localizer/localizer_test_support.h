@@ -26,7 +26,7 @@ namespace datasets = geomloss::datasets;
 using geomloss::testing::TempDir;
 
 struct StreetSize {
-  int train_frames = 60;   // over the first two training walks (y = -14 and y = +13)
+  int train_frames = 100;  // over the first two training walks (y = -14.3 and y = -7.7), 1.8 m apart on each
   int test_frames = 20;    // on the first test walk (y = -11)
 };
 

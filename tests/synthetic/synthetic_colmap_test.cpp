@@ -73,7 +73,7 @@ TEST(SyntheticColmap, ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs) {
   fs::remove_all(dir);
   fs::create_directories(dir);
 
-  // One walk along y = -13: 300 frames over its 88 m (about 0.3 m apart); 40 consecutive ones.
+  // One walk along y = -14.3: 300 frames over its 88 m (about 0.3 m apart); 40 consecutive ones.
   gs::PresetOptions po;
   po.seed = 1;
   po.train_sequences = 1;

@@ -247,7 +247,7 @@ TEST(SyntheticDatasetWriter, RoomModelAtAnotherSizeWithoutNuisances) {
 }
 
 TEST(SyntheticDatasetWriter, RefusesATakenFolderBeforeRenderingAndOverwriteCleansUp) {
-  auto ds = small("room", 6, 2);
+  auto ds = small("room", 16, 2);  // 2 frames on each of the 8 training loops
   TempDir tmp("overwrite");
   const fs::path dir = tmp.path() / "ds";
   gs::DatasetWriterOptions wo;
@@ -265,8 +265,8 @@ TEST(SyntheticDatasetWriter, RefusesATakenFolderBeforeRenderingAndOverwriteClean
   // Fewer frames, no preview: the old frames and preview go, other files stay.
   ASSERT_EQ(ds.sequences[0].frames.size(), 2u);
   ds.sequences[0].frames.resize(1);
-  ds.sequences[4].frames.clear();
-  ds.sequences[5].frames.clear();
+  ds.sequences[8].frames.clear();  // the two test loops
+  ds.sequences[9].frames.clear();
   wo.overwrite = true;
   wo.preview_images = 0;
   gs::write_synthetic_dataset(dir, ds, wo);

@@ -156,12 +156,14 @@ TEST(SyntheticPresets, RoomLayoutAndHandHeldSequences) {
   expect_points_on_their_surfaces(ds);
   expect_frames_well_formed(ds);
   expect_cameras_in_free_space(ds, 0.3);
-  ASSERT_EQ(ds.sequences.size(), 6u);
+  ASSERT_EQ(ds.sequences.size(), 10u);  // 8 training loops, 2 test loops
+  // Loops around (2, 1.25) of radii up to 1.05 x 1.2 and 0.65 x 1.2 (4 % wobble): clear of the
+  // cabinet (x < 0.35), the sideboard and plant (x > 3.5) and the desk (y > 2.3).
   for (const auto& f : all_frames(ds)) {
-    ASSERT_GE(f.pose.centre.x(), 0.85);
-    ASSERT_LE(f.pose.centre.x(), 3.15);
-    ASSERT_GE(f.pose.centre.y(), 0.75);
-    ASSERT_LE(f.pose.centre.y(), 1.75);
+    ASSERT_GE(f.pose.centre.x(), 0.65);
+    ASSERT_LE(f.pose.centre.x(), 3.35);
+    ASSERT_GE(f.pose.centre.y(), 0.4);
+    ASSERT_LE(f.pose.centre.y(), 2.1);
     ASSERT_GE(f.pose.centre.z(), 1.05);
     ASSERT_LE(f.pose.centre.z(), 1.75);
   }

@@ -8,20 +8,24 @@
 //   brick, plaster and stone facades, windows, shop fronts and posters; paved ground with an
 //   asphalt road along y in [-4, 4] and zebra crossings; pillars, lamp posts, kiosks, benches,
 //   planters, vans and a fountain. Cameras at eye height (1.6 m, with walking bob) walk along
-//   paths parallel to the street and across it, looking mostly along and across the street.
-//   Training paths run along y = -14, +13, -8 and across at x = -20, +20; test paths along
-//   y = -11, +9.5 and +16 (at least 1.5 m from every training path). Pedestrians (cylinders)
-//   walk around the square.
+//   paths parallel to the street and across it, filming as they go: the view pans from one
+//   side of the street to the other and back (85-100 deg either side of ahead, every 12-16 s).
+//   Training paths run along y = -14.3 (+x), -7.7 (-x), +14.3 (-x), +7.7 (+x) (in this order) and
+//   across at x = -20, +22; test paths along y = -11 (+x), +11 (-x) and +11 (+x), 3.3 m from the
+//   nearest training paths. Pedestrians (cylinders) walk around the square, between the paths.
 // "room" (like 7-Scenes): a room 4 m x 3 m x 2.5 m, x in [0, 4], y in [0, 3], z in [0, 2.5],
 //   with papered walls, posters, a window, a door, a whiteboard, a wooden floor, a tiled
 //   ceiling, a desk with a monitor, a bookshelf, a cabinet, a chair, a wall shelf and
 //   cardboard boxes; one wall is exposed brick.
-//   Hand-held trajectories (smooth wandering inside x in [0.9, 3.1], y in [0.8, 1.7],
-//   z in [1.1, 1.7], looking around at the walls and furniture, with hand shake); each
-//   sequence its own path. Occluders: a person pacing by the door and a robot vacuum.
+//   Hand-held trajectories: about two laps of an ellipse around (2, 1.25) (radii 1.05 s and
+//   0.65 s; training s = 0.8 and 1.2 at heights 1.25 and 1.6 m, each walked both ways round;
+//   test s = 1.0 at 1.42 m, both ways), panning 50-65 deg in towards the furniture and out
+//   towards the walls every 7-10 s, with hand shake. Occluders: a person pacing by the door
+//   and a robot vacuum.
 //
 // Sequences: training ones first, then the test ones; each has its own Lighting (identity for
-// the first training sequence), drawn from the seed. Frame::index counts over all sequences.
+// the first training sequence), drawn from the seed, about which its frames' lighting drifts
+// over time (LightingDrift in trajectory.h). Frame::index counts over all sequences.
 #pragma once
 
 #include <cstdint>
@@ -42,7 +46,7 @@ struct PresetOptions {
   // sequence has frames_per_sequence. The trajectories do not depend on the frame counts.
   int train_frames = -1;
   int test_frames = -1;
-  int train_sequences = 0;      // 0: default (street 5, room 4); at most the preset's paths
+  int train_sequences = 0;      // 0: default (street 6, room 8); at most the preset's paths
   int test_sequences = 0;       // 0: default (street 3, room 2)
   double texel_scale = 1.0;     // multiplies the preset's texture resolution (speed vs detail)
   int num_points = 0;           // 0: default (street 30000, room 5000)

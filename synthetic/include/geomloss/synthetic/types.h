@@ -87,14 +87,14 @@ struct Frame {
   Pose pose;
   Pose exposure_start;
   Pose exposure_end;
-  Lighting lighting;  // the sequence's lighting (used when the lighting nuisance is on)
+  Lighting lighting;  // this frame's (used when the lighting nuisance is on)
 };
 
 // A run of frames along one path: training sequences and test sequences are disjoint paths.
 struct Sequence {
   std::string name;
   bool test = false;
-  Lighting lighting;
+  Lighting lighting;  // the sequence's own; its frames' lighting drifts about it over time
   std::vector<Frame> frames;
 };
 

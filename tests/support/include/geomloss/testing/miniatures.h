@@ -107,10 +107,18 @@ inline SfmMiniature render_sfm_miniature(const std::filesystem::path& scratch, c
   po.seed = 3;
   po.train_sequences = 1;
   po.test_sequences = 1;
-  po.train_frames = o.train_frames;
-  po.test_frames = o.test_frames;
+  // The middle quarter of each walk (x in about [-11, 11]), so neighbouring frames, about 1 m
+  // apart, share most of their view: over the whole 88 m walk the panning camera leaves some
+  // frames without a point seen twice.
+  po.train_frames = 4 * o.train_frames;
+  po.test_frames = 4 * o.test_frames;
   po.num_points = 500;
-  const gs::SyntheticDataset ds = gs::make_street(po);
+  gs::SyntheticDataset ds = gs::make_street(po);
+  for (auto& seq : ds.sequences) {
+    const std::size_t keep = seq.frames.size() / 4, first = (seq.frames.size() - keep) / 2;
+    seq.frames.erase(seq.frames.begin() + static_cast<std::ptrdiff_t>(first + keep), seq.frames.end());
+    seq.frames.erase(seq.frames.begin(), seq.frames.begin() + static_cast<std::ptrdiff_t>(first));
+  }
   gs::DatasetWriterOptions wo;
   wo.camera = gs::Camera::with_hfov(o.width, o.height, 60);
   wo.render.nuisances = gs::Nuisances::none();
