@@ -37,28 +37,8 @@ struct SmoothNoise {
   }
 };
 
-// Values held at keyframes every `period` seconds and blended with a smoothstep over the last
-// `blend` fraction of each period.
-struct Keyframes {
-  double period = 1, blend = 0.4;
-  std::vector<double> values;
-
-  double operator()(double t) const {
-    if (values.empty()) return 0;
-    const double x = std::max(0.0, t / period);
-    const auto k = static_cast<std::size_t>(std::floor(x));
-    const double f = x - std::floor(x);
-    const double a = values[std::min(k, values.size() - 1)];
-    const double b = values[std::min(k + 1, values.size() - 1)];
-    if (f < 1 - blend) return a;
-    double s = (f - (1 - blend)) / blend;
-    s = s * s * (3 - 2 * s);
-    return a + (b - a) * s;
-  }
-};
-
 // A sequence's own lighting: within +-4 % of gain and gamma and +-2 % of colour. Within a
-// sequence the lighting drifts (lighting_drift). Lightings fixed per sequence and as far apart
+// sequence the lighting drifts (LightingDrift). Lightings fixed per sequence and as far apart
 // as +-25 % of gain let a network trained from scratch on a handful of sequences tell them
 // apart by their lighting alone: PoseNet on the street then put a test walk near the training
 // walk whose lighting it resembled (median error 24 m; 9.7 m with the lighting off), which

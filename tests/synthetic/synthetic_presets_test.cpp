@@ -121,6 +121,36 @@ TEST(SyntheticPresets, StreetCamerasWalkAtEyeHeightLookingAlongAndAcrossOnSepara
   EXPECT_LT(static_cast<double>(near) / test_frames, 0.1);
 }
 
+// Lighting: each sequence its own, close to the identity (the first is the identity), and a slow
+// drift within the sequence, so lighting varies within every walk more than between walks.
+TEST(SyntheticPresets, LightingDriftsWithinASequenceAndDiffersLittleBetweenThem) {
+  for (const gs::SyntheticDataset* ds : {&small_street(), &small_room()}) {
+    SCOPED_TRACE(ds->name);
+    const auto& first = ds->sequences.at(0).lighting;
+    EXPECT_EQ(first.gain, 1.0);
+    EXPECT_EQ(first.gamma, 1.0);
+    for (const auto& s : ds->sequences) {
+      EXPECT_NEAR(s.lighting.gain, 1.0, 0.04 + 1e-12) << s.name;
+      EXPECT_NEAR(s.lighting.gamma, 1.0, 0.04 + 1e-12) << s.name;
+      for (double c : s.lighting.cast) EXPECT_NEAR(c, 1.0, 0.02 + 1e-12) << s.name;
+      double lo = 1e9, hi = -1e9;
+      for (const auto& f : s.frames) {
+        // Drift bounds: gain * (1 +- 0.15), gamma * e^(+-0.1), cast * (1 +- 0.04).
+        EXPECT_LE(std::abs(f.lighting.gain / s.lighting.gain - 1), 0.15 + 1e-12) << s.name;
+        EXPECT_LE(std::abs(std::log(f.lighting.gamma / s.lighting.gamma)), 0.1 + 1e-12) << s.name;
+        for (int c = 0; c < 3; ++c) {
+          EXPECT_LE(std::abs(f.lighting.cast[static_cast<std::size_t>(c)] / s.lighting.cast[static_cast<std::size_t>(c)] - 1),
+                    0.04 + 1e-12);
+        }
+        lo = std::min(lo, f.lighting.gain);
+        hi = std::max(hi, f.lighting.gain);
+      }
+      // Over a sequence (40 s and more) the gain drifts by more than the sequences differ.
+      EXPECT_GT(hi - lo, 0.08) << s.name << ": the lighting does not drift";
+    }
+  }
+}
+
 // The room's sequences are loops around its middle; each test loop lies between training
 // loops: its frames are 0.1 m and more from every training frame.
 TEST(SyntheticPresets, RoomTestLoopsRunBetweenTrainingLoops) {
