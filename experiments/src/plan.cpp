@@ -73,16 +73,17 @@ class PlanReader {
     fail(field, "expected a string or a number");
   }
 
-  TrainOptions train_options(const json& object, const std::string& field) const {
-    if (!object.is_object()) fail(field, "expected an object of `geomloss train` options");
+  // The options of `geomloss COMMAND` (train, or pretrain with its own, shorter list).
+  TrainOptions train_options(const json& object, const std::string& field, const std::string& command = "train") const {
+    if (!object.is_object()) fail(field, "expected an object of `geomloss " + command + "` options");
     TrainOptions out;
-    const auto& names = trainers::train_option_names();
+    const auto& names = command == "pretrain" ? trainers::pretrain_option_names() : trainers::train_option_names();
     for (const auto& [key, value] : object.items()) {
       std::string name = key;
       std::replace(name.begin(), name.end(), '_', '-');
       const std::string f = join(field, key.c_str());
       if (std::find(names.begin(), names.end(), name) == names.end()) {
-        fail(f, "not a `geomloss train` option (see geomloss train --help)");
+        fail(f, "not a `geomloss " + command + "` option (see geomloss " + command + " --help)");
       }
       if (name == "data" || name == "out" || name == "loss" || name == "init" || name == "resume" ||
           name == "seed" || name == "pretrained") {
@@ -270,7 +271,7 @@ Plan parse_plan(const json& j, const std::string& path) {
         p.datasets.push_back(r.synth(ds[k]["synth"], fk + ".synth"));
       }
       if (p.datasets.empty()) r.fail(f + ".datasets", "expected at least one dataset");
-      if (pre[i].contains("train")) p.train = r.train_options(pre[i]["train"], f + ".train");
+      if (pre[i].contains("train")) p.train = r.train_options(pre[i]["train"], f + ".train", "pretrain");
       plan.pretraining.push_back(std::move(p));
     }
   }

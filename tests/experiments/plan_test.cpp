@@ -78,6 +78,17 @@ TEST(experiments_plan, ErrorsNameTheField) {
                 .find("methods[1].train.learning_rate: not a `geomloss train` option"),
             std::string::npos);
   EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["seed"] = 3; }).find("set by the experiment"), std::string::npos);
+  // A pretraining job runs `geomloss pretrain`, which has no --lr-drop (nor most of train's options).
+  auto pretraining = [](json train) {
+    return [train](json& j) {
+      j["pretraining"] = json::parse(R"([{"name": "other", "datasets": [{"synth": {"preset": "room", "seed": 9}}]}])");
+      j["pretraining"][0]["train"] = train;
+    };
+  };
+  EXPECT_NE(with(pretraining({{"iterations", 100}, {"lr_drop", 0.2}}))
+                .find("pretraining[0].train.lr_drop: not a `geomloss pretrain` option"),
+            std::string::npos);
+  EXPECT_EQ(with(pretraining({{"iterations", 100}, {"crop", 56}, {"batch", 16}})), "");
   EXPECT_NE(with([](json& j) { j["methods"][1]["kind"] = "posenet"; }).find("methods[1].kind: 'posenet'"), std::string::npos);
   EXPECT_NE(with([](json& j) { j["datasets"][0].erase("synth"); }).find("datasets[0]: give exactly one of 'dir' and 'synth'"),
             std::string::npos);

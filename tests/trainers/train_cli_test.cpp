@@ -67,6 +67,19 @@ TEST(TrainCli, TheOptionListOfPlansIsTheHelpsList) {
   EXPECT_EQ(listed, geomloss::trainers::train_option_names());
 }
 
+// The same for `geomloss pretrain`, whose list the plans check pretraining jobs against.
+TEST(TrainCli, ThePretrainOptionListOfPlansIsTheHelpsList) {
+  const Result r = run("pretrain --help");
+  ASSERT_EQ(r.status, 0) << r.output;
+  std::vector<std::string> listed;
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.find("  --") != 0) continue;
+    listed.push_back(line.substr(4, line.find_first_of(" ,", 4) - 4));
+  }
+  EXPECT_EQ(listed, geomloss::trainers::pretrain_option_names());
+}
+
 TEST(TrainCli, ATruncatedJpegStopsTrainingNamingTheFile) {
   // The small street with its renders as JPEG photos, one of them cut to a third of its bytes
   // (an interrupted copy): training must stop at it and name it, never train on grey rows.

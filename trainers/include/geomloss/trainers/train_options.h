@@ -18,6 +18,14 @@ inline const std::vector<std::string>& train_option_names() {
   return names;
 }
 
+// The long option names of `geomloss pretrain`, in --help order (a plan's pretraining jobs take
+// these, not train's: a test keeps it equal to the command's --help).
+inline const std::vector<std::string>& pretrain_option_names() {
+  static const std::vector<std::string> names = {"data",   "out",  "backbone", "iterations", "batch",   "lr",
+                                                 "resize", "crop", "seed",     "threads",    "workers", "quiet"};
+  return names;
+}
+
 // Options that are flags (no value).
 inline bool is_train_flag(const std::string& name) {
   return name == "two-step" || name == "until-converged" || name == "identity-intrinsics" ||
