@@ -280,7 +280,8 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
                                {"verdict", c.verdict == SeedComparison::Verdict::kABetter   ? a
                                            : c.verdict == SeedComparison::Verdict::kBBetter ? b
                                                                                             : "no clear difference"},
-                               {"test", c.test}, {"p", c.p}, {"p_reverse", c.p_reverse}});
+                               {"test", c.test}, {"p", c.p}, {"p_reverse", c.p_reverse},
+                               {"median_a", c.median_a}, {"median_b", c.median_b}});
       }
     }
   }

@@ -106,10 +106,12 @@ SeedComparison compare_over_seeds(const std::vector<std::vector<double>>& a_per_
     return v.size() % 2 ? v[m] : (v[m - 1] + v[m]) / 2;
   };
   if (c.seeds >= kSeedsForSignRule) {
-    c.test = fmt::format("smaller median error on every one of {} seeds", c.seeds);
+    c.test = fmt::format("the rule: a smaller median error on every one of {} seeds", c.seeds);
     bool a_all = true, b_all = true;
     for (std::size_t s = 0; s < c.seeds; ++s) {
       const double ma = median(a_per_seed[s]), mb = median(b_per_seed[s]);
+      c.median_a.push_back(ma);
+      c.median_b.push_back(mb);
       a_all = a_all && ma < mb;
       b_all = b_all && mb < ma;
     }
@@ -139,8 +141,12 @@ std::string describe(const SeedComparison& c, const std::string& a, const std::s
     for (double v : p) s += (s.empty() ? "" : ", ") + fmt::format("{:.2g}", v);
     return s;
   };
-  const std::string detail = c.p.empty() ? c.test : c.test + "; p = " + p_list(c.p) + " for " + a + ", " +
-                                                        p_list(c.p_reverse) + " for " + b;
+  // The rule applied, then what it saw: the per-seed p-values or medians.
+  std::string detail = c.test;
+  if (!c.p.empty()) detail += "; p = " + p_list(c.p) + " for " + a + ", " + p_list(c.p_reverse) + " for " + b;
+  if (!c.median_a.empty()) {
+    detail += "; medians " + p_list(c.median_a) + " for " + a + ", " + p_list(c.median_b) + " for " + b;
+  }
   switch (c.verdict) {
     case SeedComparison::Verdict::kABetter: return fmt::format("{} beats {} in {} ({})", a, b, what, detail);
     case SeedComparison::Verdict::kBBetter: return fmt::format("{} beats {} in {} ({})", b, a, what, detail);

@@ -97,6 +97,12 @@ TEST(experiments_statistics, Sentences) {
   EXPECT_EQ(yes.rfind("sigma beats beta in position (Wilcoxon signed-rank test", 0), 0u) << yes;
   const std::string no = describe(compare_over_seeds({a6, b6}, {b6, a6}), "sigma", "beta", "rotation");
   EXPECT_EQ(no.rfind("no clear difference between sigma and beta in rotation over 2 seeds", 0), 0u) << no;
+  // 6 seeds, one the other way: the sentence gives the rule and the medians it saw, by hand.
+  std::vector<std::vector<double>> a(6, {1.0, 2.0, 3.0}), b(6, {1.0, 2.5, 3.0});
+  b[4] = {1.0, 1.5, 3.0};
+  EXPECT_EQ(describe(compare_over_seeds(a, b), "sigma", "beta", "rotation"),
+            "no clear difference between sigma and beta in rotation over 6 seeds (the rule: a smaller median error "
+            "on every one of 6 seeds; medians 2, 2, 2, 2, 2, 2 for sigma, 2.5, 2.5, 2.5, 2.5, 1.5, 2.5 for beta)");
 }
 
 }  // namespace

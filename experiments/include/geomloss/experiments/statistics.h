@@ -37,6 +37,7 @@ struct SeedComparison {
   std::string test;         // what was applied, for the report
   std::vector<double> p;    // per seed (the fewer-than-6 rule), for A and for B better
   std::vector<double> p_reverse;
+  std::vector<double> median_a, median_b;  // per seed (the 6-or-more rule)
 };
 inline constexpr std::size_t kSeedsForSignRule = 6;
 inline constexpr double kSignificance = 0.05;
