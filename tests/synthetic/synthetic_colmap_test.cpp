@@ -4,7 +4,7 @@
 // a similarity alignment of COLMAP's camera centres to ours (Eigen::umeyama) they agree to
 // within 2 % of the extent of the walk (far tighter than 2 % of the 100 m square), and
 // COLMAP's refined focal length agrees with ours. Skips when `colmap` is not on PATH.
-// Labels "colmap;slow" (about 2-3 minutes on 2 cores).
+// Labels "colmap;slow" (about 2-4 minutes on 2 cores).
 // GEOMLOSS_KEEP_COLMAP_DIR=1 keeps the working folder (printed) for a look.
 #include <unistd.h>
 
@@ -96,7 +96,10 @@ TEST(SyntheticColmap, ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs) {
   const datasets::Dataset ours = datasets::read_dataset(dir / "ds");
 
   // COLMAP from the images alone; the intrinsics are given as the starting value only (the
-  // focal length is refined by the bundle adjustment).
+  // focal length is refined by the bundle adjustment). 2048 features: with 1024, frames where
+  // the panning camera looks along the street registered 40 of 40 in two runs on a quiet
+  // machine but 18 of 40 in one CI run beside other tests (COLMAP's mapper is not deterministic);
+  // with 2048, 40 of 40 in two runs side by side.
   const fs::path db = dir / "database.db", images = ours.images_path(), sparse = dir / "sparse";
   fs::create_directories(sparse);
   const gs::Camera& cam = wo.camera;
@@ -106,7 +109,7 @@ TEST(SyntheticColmap, ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs) {
   colmap("feature_extractor --database_path '" + db.string() + "' --image_path '" + images.string() +
              "' --ImageReader.camera_model PINHOLE --ImageReader.single_camera 1 --ImageReader.camera_params " +
              params.str() +
-             " --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads 2 --SiftExtraction.max_num_features 1024",
+             " --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads 2 --SiftExtraction.max_num_features 2048",
          dir / "extract.log");
   if (HasFatalFailure()) return;
   colmap("exhaustive_matcher --database_path '" + db.string() +
