@@ -51,33 +51,28 @@ TEST(TrainCli, HelpExplainsEveryOptionWithItsDefault) {
   EXPECT_THAT(r.output, HasSubstr("=224"));   // --crop
 }
 
-// Experiment plans check their training options against train_options.h: it must name
-// exactly the options --help lists, in its order.
-TEST(TrainCli, TheOptionListOfPlansIsTheHelpsList) {
-  const Result r = run("train --help");
-  ASSERT_EQ(r.status, 0) << r.output;
-  std::vector<std::string> listed;
-  std::istringstream lines(r.output);
-  for (std::string line; std::getline(lines, line);) {
-    const auto at = line.find("  --");
-    if (at != 0) continue;
-    std::string name = line.substr(4, line.find_first_of(" ,", 4) - 4);
-    listed.push_back(name);
-  }
-  EXPECT_EQ(listed, geomloss::trainers::train_option_names());
-}
-
-// The same for `geomloss pretrain`, whose list the plans check pretraining jobs against.
-TEST(TrainCli, ThePretrainOptionListOfPlansIsTheHelpsList) {
-  const Result r = run("pretrain --help");
-  ASSERT_EQ(r.status, 0) << r.output;
+// The long option names `geomloss COMMAND --help` lists, in its order.
+std::vector<std::string> help_option_names(const std::string& command) {
+  const Result r = run(command + " --help");
+  EXPECT_EQ(r.status, 0) << r.output;
   std::vector<std::string> listed;
   std::istringstream lines(r.output);
   for (std::string line; std::getline(lines, line);) {
     if (line.find("  --") != 0) continue;
     listed.push_back(line.substr(4, line.find_first_of(" ,", 4) - 4));
   }
-  EXPECT_EQ(listed, geomloss::trainers::pretrain_option_names());
+  return listed;
+}
+
+// Experiment plans check their training options against train_options.h: it must name
+// exactly the options --help lists, in its order.
+TEST(TrainCli, TheOptionListOfPlansIsTheHelpsList) {
+  EXPECT_EQ(help_option_names("train"), geomloss::trainers::train_option_names());
+}
+
+// The same for `geomloss pretrain`, whose list the plans check pretraining jobs against.
+TEST(TrainCli, ThePretrainOptionListOfPlansIsTheHelpsList) {
+  EXPECT_EQ(help_option_names("pretrain"), geomloss::trainers::pretrain_option_names());
 }
 
 TEST(TrainCli, ATruncatedJpegStopsTrainingNamingTheFile) {
