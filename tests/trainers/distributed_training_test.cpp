@@ -1,7 +1,8 @@
 // Data-parallel `geomloss train` as users run it: real processes over TCP on localhost.
 //
-//   - 2 ranks x batch 16 end with the parameters of 1 process x batch 32 after 20 steps, for
-//     the beta, sigma and reprojection losses (batch norm frozen: no batch statistics), on a
+//   - 2 ranks x batch 16 end with the parameters of 1 process x batch 32 after 20 steps (to
+//     within 1e-4 relative, or twice what one process differs from itself at another thread
+//     count), for the beta, sigma and reprojection losses (batch norm frozen: no batch statistics), on a
 //     dataset whose images without any visible point all fall to rank 1, so the two ranks'
 //     reprojection means have different denominators;
 //   - under torchrun (standalone and static rendezvous) the ranks train exactly as under
@@ -237,8 +238,17 @@ class DataParallelTraining : public ::testing::Test {
     const Network b = network_of(two / "checkpoints" / "final.pt");
     EXPECT_EQ(b.iteration, kSteps);
     const Difference d = difference(a, b);
-    std::cout << loss << ": relative L2 difference " << d.relative_l2 << ", largest " << d.largest << "\n";
-    EXPECT_LT(d.relative_l2, 1e-4) << loss;
+    // The noise floor: the same one-process run with two threads sums in another order, and
+    // Adam, dividing by the root of tiny second moments, turns that into weight differences of
+    // up to about lr on a few weights (1.9e-4 relative for sigma on the street of 21 December,
+    // against 4e-6 for beta). Two ranks must be no further from one process than that.
+    const auto other_threads = run(loss + "_1x32_threads2");
+    const auto r3 = geomloss("train " + options(loss, other_threads) + " --threads 2");
+    ASSERT_EQ(r3.exit_code, 0) << r3.output;
+    const Difference floor = difference(a, network_of(other_threads / "checkpoints" / "final.pt"));
+    std::cout << loss << ": relative L2 difference " << d.relative_l2 << ", largest " << d.largest
+              << "; one process at 1 and 2 threads: " << floor.relative_l2 << ", largest " << floor.largest << "\n";
+    EXPECT_LT(d.relative_l2, std::max(1e-4, 2 * floor.relative_l2)) << loss;
     EXPECT_NEAR(a.s_x, b.s_x, 1e-5);
     EXPECT_NEAR(a.s_q, b.s_q, 1e-5);
 
