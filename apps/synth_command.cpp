@@ -26,7 +26,7 @@ struct SynthOptions {
   int test = 120;
   int width = 160;
   int height = 120;
-  double hfov = 60;
+  double hfov = 0;  // 0: the preset's lens
   bool no_nuisances = false;
   bool no_lighting = false;
   bool no_noise = false;
@@ -50,8 +50,18 @@ void run_synth(const SynthOptions& o) {
   po.texel_scale = o.texel_scale;
   po.threads = o.threads;
 
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!o.quiet) std::cerr << fmt::format("synth: building the {} scene (textures, points)\n", o.preset);
+  const gs::SyntheticDataset ds = gs::make_preset(o.preset, po);
+  const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!o.quiet) {
+    std::cerr << fmt::format("synth: built in {:.1f} s: {} surfaces, {} scene points, {} sequences\n", build_s,
+                             ds.scene.surfaces().size(), ds.points.size(), ds.sequences.size());
+  }
+  const double hfov = o.hfov > 0 ? o.hfov : ds.camera.hfov_deg();
+
   gs::DatasetWriterOptions wo;
-  wo.camera = gs::Camera::with_hfov(o.width, o.height, o.hfov);
+  wo.camera = gs::Camera::with_hfov(o.width, o.height, hfov);
   wo.render.seed = o.seed;
   wo.render.threads = o.threads;
   gs::Nuisances& n = wo.render.nuisances;
@@ -67,18 +77,10 @@ void run_synth(const SynthOptions& o) {
   wo.notes["seed"] = std::to_string(o.seed);
   wo.notes["size"] = fmt::format("{}x{}", o.width, o.height);
   wo.notes["generator"] = fmt::format(
-      "geomloss synth --preset {} --seed {} --train {} --test {} --width {} --height {} --hfov {} --points {} "
+      "geomloss synth --preset {} --seed {} --train {} --test {} --width {} --height {} --hfov {:.6g} --points {} "
       "--texel-scale {}",
-      o.preset, o.seed, o.train, o.test, o.width, o.height, o.hfov, o.points, o.texel_scale);
+      o.preset, o.seed, o.train, o.test, o.width, o.height, hfov, o.points, o.texel_scale);
 
-  const auto t0 = std::chrono::steady_clock::now();
-  if (!o.quiet) std::cerr << fmt::format("synth: building the {} scene (textures, points)\n", o.preset);
-  const gs::SyntheticDataset ds = gs::make_preset(o.preset, po);
-  const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!o.quiet) {
-    std::cerr << fmt::format("synth: built in {:.1f} s: {} surfaces, {} scene points, {} sequences\n", build_s,
-                             ds.scene.surfaces().size(), ds.points.size(), ds.sequences.size());
-  }
   std::size_t total = 0;
   for (const auto& s : ds.sequences) total += s.frames.size();
   ProgressLine progress("synth", "rendered", "images", "img/s", total, !o.quiet);
@@ -125,9 +127,8 @@ void add_synth_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--width", o->width, "Image width (pixels)")->check(CLI::Range(8, 16384))->capture_default_str();
   cmd->add_option("--height", o->height, "Image height (pixels)")->check(CLI::Range(8, 16384))->capture_default_str();
-  cmd->add_option("--hfov", o->hfov, "Horizontal field of view (degrees)")
-      ->check(CLI::Range(1.0, 170.0))
-      ->capture_default_str();
+  cmd->add_option("--hfov", o->hfov, "Horizontal field of view (degrees; default the preset's lens: street 80, room 60)")
+      ->check(CLI::Range(1.0, 170.0));
   cmd->add_flag("--no-nuisances", o->no_nuisances, "Switch every nuisance off (clean renders)");
   cmd->add_flag("--no-lighting", o->no_lighting,
                 "No lighting change (gain, gamma, colour cast: per sequence and its drift over time)");

@@ -697,7 +697,10 @@ SyntheticDataset make_street(const PresetOptions& o) {
   ds.name = "street";
   ds.threshold_m = 5;
   ds.threshold_deg = 10;
-  ds.camera = Camera::with_hfov(160, 120, 60);
+  // A wide phone lens (80 deg across, about 21 mm equivalent): with 60 deg COLMAP's largest
+  // model held 16 of 40 renders spread over the walks (seed 1), with 80 deg and the pan below
+  // 39-40 on seeds 1-3 (synthetic/README.md, "The street through COLMAP").
+  ds.camera = Camera::with_hfov(160, 120, 80);
   ds.scene = b.build(o.threads);
   PointSamplingOptions po;
   po.count = o.num_points > 0 ? o.num_points : 30000;
@@ -730,8 +733,10 @@ SyntheticDataset make_street(const PresetOptions& o) {
     // metres along every walk. (Views held in one of four directions for seconds at a time
     // left stretches of a walk with, say, no view to the right; PoseNet's street error was
     // 13.6 m with them and 11.5 m with the pan, in one pilot each: a design choice, not a
-    // comparison over seeds.)
-    const double pan_amplitude = deg(traj.uniform(85, 100)), pan_period = traj.uniform(12, 16);
+    // comparison over seeds.) The pan reaches 55-70 deg either side of ahead, so with the 80 deg
+    // lens a view to one side still holds some of the street ahead: panning 85-100 deg, views
+    // of the two sides shared nothing and COLMAP split 40 spread renders into a model per side.
+    const double pan_amplitude = deg(traj.uniform(55, 70)), pan_period = traj.uniform(12, 16);
     const double pan_phase = traj.uniform(0, 2 * kPi);
     auto look = [=](double t) { return pan_amplitude * std::sin(2 * kPi * t / pan_period + pan_phase); };
     auto pose_at = [=](double t) {

@@ -75,4 +75,6 @@ Camera Camera::with_hfov(int width, int height, double hfov_deg) {
   return cam;
 }
 
+double Camera::hfov_deg() const { return 2.0 * std::atan(0.5 * width / fx) * 180.0 / 3.14159265358979323846; }
+
 }  // namespace geomloss::synthetic

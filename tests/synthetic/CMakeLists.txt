@@ -22,13 +22,16 @@ geomloss_add_test(synthetic_synth_command_test SOURCES synthetic_synth_command_t
 target_compile_definitions(synthetic_synth_command_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(synthetic_synth_command_test geomloss)
 
-# The real `colmap` binary reconstructs a street walk written by the dataset writer (skips
-# when colmap is not on PATH; 2-4 minutes on 2 cores). One gtest case, registered with
-# add_test so that it carries both labels (ctest -L colmap, -LE slow).
+# The real `colmap` binary reconstructs 40 renders spread over the street's default walks, on
+# scene seeds 1, 2 and 3 (skips when colmap is not on PATH; 2-3 minutes per seed on 2 cores).
+# One ctest entry per seed, registered with add_test so that each carries both labels
+# (ctest -L colmap, -LE slow).
 add_executable(synthetic_colmap_test synthetic_colmap_test.cpp)
 target_link_libraries(synthetic_colmap_test PRIVATE geomloss::synthetic GTest::gtest GTest::gtest_main)
 target_compile_options(synthetic_colmap_test PRIVATE ${GEOMLOSS_WARNING_FLAGS})
-add_test(NAME synthetic_colmap_test.SyntheticColmap.ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs
-         COMMAND synthetic_colmap_test)
-set_tests_properties(synthetic_colmap_test.SyntheticColmap.ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs
-  PROPERTIES LABELS "colmap;slow" TIMEOUT 900 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+foreach(seed 1 2 3)
+  set(name SceneSeeds/SyntheticColmap.ColmapRegistersFortySpreadRendersInOneModelAndItsCentresAlignWithOurs/seed${seed})
+  add_test(NAME synthetic_colmap_test.${name} COMMAND synthetic_colmap_test --gtest_filter=${name})
+  set_tests_properties(synthetic_colmap_test.${name}
+    PROPERTIES LABELS "colmap;slow" TIMEOUT 900 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endforeach()

@@ -1,21 +1,26 @@
-// The renders are geometrically real: the real `colmap` 3.8 binary (feature_extractor,
-// exhaustive_matcher, mapper, all on the CPU) reconstructs a 40-image walk of the street
-// preset written by the dataset writer at 640 x 480, registering >= 80 % of the images; after
-// a similarity alignment of COLMAP's camera centres to ours (Eigen::umeyama) they agree to
-// within 2 % of the extent of the walk (far tighter than 2 % of the 100 m square), and
-// COLMAP's refined focal length agrees with ours. Skips when `colmap` is not on PATH.
-// Labels "colmap;slow" (about 2-4 minutes on 2 cores).
-// GEOMLOSS_KEEP_COLMAP_DIR=1 keeps the working folder (printed) for a look.
+// The street is a scene a real SfM pipeline rebuilds, as Cambridge's walks are: the real
+// `colmap` 3.8 binary (feature_extractor, exhaustive_matcher, mapper, all on the CPU, COLMAP's
+// default options) reconstructs 40 renders spread over the preset's default training walks, as
+// `geomloss synth --preset street --seed S --train 40 --test 0 --width 640 --height 480` writes
+// them, registering >= 80 % of them in one model, on scene seeds 1, 2 and 3 (one ctest entry
+// each). Registered means in its place too: after a similarity alignment of COLMAP's camera
+// centres to ours (Eigen::umeyama) within 2 % of the training cameras' extent of its true
+// centre; the median centre error is under 1 % of it, and COLMAP's refined focal length agrees
+// with ours. Skips when `colmap` is not on PATH. Labels "colmap;slow" (about 2-3 minutes
+// per seed on 2 cores). GEOMLOSS_KEEP_COLMAP_DIR=1 keeps the working folder (printed) for a look.
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -66,29 +71,27 @@ void colmap(const std::string& args, const fs::path& log) {
   }
 }
 
-TEST(SyntheticColmap, ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs) {
+class SyntheticColmap : public ::testing::TestWithParam<std::uint64_t> {};
+
+TEST_P(SyntheticColmap, ColmapRegistersFortySpreadRendersInOneModelAndItsCentresAlignWithOurs) {
   if (!on_path("colmap")) GTEST_SKIP() << "`colmap` is not on PATH: the COLMAP reconstruction test is skipped";
+  const std::uint64_t seed = GetParam();
   const auto t_start = std::chrono::steady_clock::now();
-  const fs::path dir = fs::temp_directory_path() / ("geomloss_synth_colmap_" + std::to_string(::getpid()));
+  const fs::path dir = fs::temp_directory_path() /
+                       ("geomloss_synth_colmap_" + std::to_string(seed) + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
 
-  // One walk along y = -14.3: 300 frames over its 88 m (about 0.3 m apart); 40 consecutive ones.
+  // 40 training frames spread over the default walks (7, 7, 7, 7 along the street, 6 and 6 across).
   gs::PresetOptions po;
-  po.seed = 1;
-  po.train_sequences = 1;
-  po.train_frames = 300;
+  po.seed = seed;
+  po.train_frames = kImages;
   po.test_frames = 0;
-  gs::SyntheticDataset ds = gs::make_street(po);
-  auto& frames = ds.sequences.at(0).frames;
-  ASSERT_EQ(frames.size(), 300u);
-  constexpr std::size_t kFirst = 60;
-  frames.erase(frames.begin() + kFirst + kImages, frames.end());
-  frames.erase(frames.begin(), frames.begin() + kFirst);
-  ds.sequences.resize(1);
+  const gs::SyntheticDataset ds = gs::make_street(po);
 
   gs::DatasetWriterOptions wo;
-  wo.camera = gs::Camera::with_hfov(kWidth, kHeight, 60);  // all nuisances on
+  wo.camera = gs::Camera::with_hfov(kWidth, kHeight, ds.camera.hfov_deg());  // the preset's lens; all nuisances on
+  wo.render.seed = seed;                                                     // as `geomloss synth` sets it
   const auto t_render = std::chrono::steady_clock::now();
   gs::write_synthetic_dataset(dir / "ds", ds, wo);
   std::cout << "rendered " << kImages << " images at " << kWidth << "x" << kHeight << " in "
@@ -96,10 +99,7 @@ TEST(SyntheticColmap, ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs) {
   const datasets::Dataset ours = datasets::read_dataset(dir / "ds");
 
   // COLMAP from the images alone; the intrinsics are given as the starting value only (the
-  // focal length is refined by the bundle adjustment). 2048 features: with 1024, frames where
-  // the panning camera looks along the street registered 40 of 40 in two runs on a quiet
-  // machine but 18 of 40 in one CI run beside other tests (COLMAP's mapper is not deterministic);
-  // with 2048, 40 of 40 in two runs side by side.
+  // focal length is refined by the bundle adjustment).
   const fs::path db = dir / "database.db", images = ours.images_path(), sparse = dir / "sparse";
   fs::create_directories(sparse);
   const gs::Camera& cam = wo.camera;
@@ -109,7 +109,7 @@ TEST(SyntheticColmap, ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs) {
   colmap("feature_extractor --database_path '" + db.string() + "' --image_path '" + images.string() +
              "' --ImageReader.camera_model PINHOLE --ImageReader.single_camera 1 --ImageReader.camera_params " +
              params.str() +
-             " --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads 2 --SiftExtraction.max_num_features 2048",
+             " --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads 2",
          dir / "extract.log");
   if (HasFatalFailure()) return;
   colmap("exhaustive_matcher --database_path '" + db.string() +
@@ -117,7 +117,7 @@ TEST(SyntheticColmap, ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs) {
          dir / "match.log");
   if (HasFatalFailure()) return;
   colmap("mapper --database_path '" + db.string() + "' --image_path '" + images.string() + "' --output_path '" +
-             sparse.string() + "' --Mapper.num_threads 2 --Mapper.ba_global_max_num_iterations 30",
+             sparse.string() + "' --Mapper.num_threads 2",
          dir / "mapper.log");
   if (HasFatalFailure()) return;
 
@@ -128,7 +128,6 @@ TEST(SyntheticColmap, ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs) {
     sfm::Scene s = sfm::read_colmap_model(e.path());
     if (s.images.size() > best.images.size()) best = std::move(s);
   }
-  const double registered = static_cast<double>(best.images.size()) / kImages;
 
   // Centres matched by image name.
   std::map<std::string, Eigen::Vector3d> truth;
@@ -143,34 +142,51 @@ TEST(SyntheticColmap, ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs) {
     ++n;
   }
   ASSERT_GE(n, 3);
-  const Eigen::Matrix4d T = Eigen::umeyama(src, dst, true);
-  double worst = 0, sq = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = (T * src.col(i).homogeneous()).hnormalized();
-    const double e = (p - dst.col(i)).norm();
-    worst = std::max(worst, e);
-    sq += e * e;
+  // The extent of all 40 true training centres: the scale of the tolerances.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
+  for (const auto& [name, c] : truth) {
+    lo = lo.cwiseMin(c);
+    hi = hi.cwiseMax(c);
   }
-  const double rms = std::sqrt(sq / static_cast<double>(n));
-  Eigen::Vector3d lo = dst.col(0), hi = dst.col(0);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    lo = lo.cwiseMin(dst.col(i));
-    hi = hi.cwiseMax(dst.col(i));
-  }
-  const double walk_extent = (hi - lo).norm();
-  const double scene_extent = (ds.scene.bounds_max() - ds.scene.bounds_min()).norm();
+  const double extent = (hi - lo).norm();
+  // Similarity alignment, then again without the gross misfits (beyond 5 % of the extent), so
+  // one image COLMAP put in a wrong place does not drag the others off theirs.
+  std::vector<double> errors(static_cast<std::size_t>(n));
+  const auto align = [&](const std::vector<bool>& use) {
+    Eigen::Matrix3Xd a(3, n), b(3, n);
+    Eigen::Index m = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!use[static_cast<std::size_t>(i)]) continue;
+      a.col(m) = src.col(i);
+      b.col(m) = dst.col(i);
+      ++m;
+    }
+    const Eigen::Matrix4d T = Eigen::umeyama(a.leftCols(m), b.leftCols(m), true);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      errors[static_cast<std::size_t>(i)] = ((T * src.col(i).homogeneous()).hnormalized() - dst.col(i)).norm();
+    }
+  };
+  align(std::vector<bool>(static_cast<std::size_t>(n), true));
+  std::vector<bool> fit(static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < fit.size(); ++i) fit[i] = errors[i] < 0.05 * extent;
+  ASSERT_GE(std::count(fit.begin(), fit.end(), true), 3);
+  align(fit);
+  // Registered and in its place: within 2 % of the extent of its true centre.
+  const auto placed = std::count_if(errors.begin(), errors.end(), [&](double e) { return e < 0.02 * extent; });
+  std::vector<double> sorted = errors;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted[sorted.size() / 2], worst = sorted.back();
   const sfm::Camera& theirs = best.cameras.begin()->second;
   const double focal_error = std::abs(theirs.params[0] / cam.fx - 1);
 
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  std::cout << "COLMAP registered " << best.images.size() << "/" << kImages << " images (" << 100 * registered
-            << " %), " << best.points3D.size() << " points; centre error after similarity alignment: max " << worst
-            << " m, rms " << rms << " m = " << 100 * worst / walk_extent << " % of the walk's extent ("
-            << walk_extent << " m), " << 100 * worst / scene_extent << " % of the scene's (" << scene_extent
-            << " m); focal " << theirs.params[0] << " vs " << cam.fx << " (" << 100 * focal_error
+  std::cout << "seed " << seed << ": COLMAP registered " << best.images.size() << "/" << kImages << " images in its largest model, "
+            << placed << " within 2 % of the training cameras' extent (" << extent << " m) of their true centres after a similarity alignment; "
+            << best.points3D.size() << " points; centre error median " << median << " m (" << 100 * median / extent
+            << " %), max " << worst << " m; focal " << theirs.params[0] << " vs " << cam.fx << " (" << 100 * focal_error
             << " %); total " << total_s << " s\n";
-  EXPECT_GE(registered, 0.8);
-  EXPECT_LT(worst, 0.02 * walk_extent);
+  EXPECT_GE(placed, static_cast<std::ptrdiff_t>(0.8 * kImages)) << "at least 80 % registered, each in its place";
+  EXPECT_LT(median, 0.01 * extent);
   EXPECT_LT(focal_error, 0.02);
 
   if (std::getenv("GEOMLOSS_KEEP_COLMAP_DIR") != nullptr) {
@@ -179,5 +195,10 @@ TEST(SyntheticColmap, ColmapReconstructsAStreetWalkAndItsCentresAlignWithOurs) {
     fs::remove_all(dir);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(SceneSeeds, SyntheticColmap, ::testing::Values(1u, 2u, 3u),
+                         [](const ::testing::TestParamInfo<std::uint64_t>& info) {
+                           return "seed" + std::to_string(info.param);
+                         });
 
 }  // namespace

@@ -65,6 +65,7 @@ TEST(SyntheticPresets, StreetLayout) {
   EXPECT_EQ(ds.name, "street");
   EXPECT_EQ(ds.camera.width, 160);
   EXPECT_EQ(ds.camera.height, 120);
+  EXPECT_NEAR(ds.camera.hfov_deg(), 80, 1e-9);  // the wide lens (synth's default --hfov)
   // About 100 m x 50 m of square inside the facades.
   EXPECT_LE(ds.scene.bounds_min().x(), -50);
   EXPECT_GE(ds.scene.bounds_max().x(), 50);
@@ -81,31 +82,34 @@ TEST(SyntheticPresets, StreetLayout) {
   EXPECT_GE(ds.scene.occluders().size(), 10u);
 }
 
-TEST(SyntheticPresets, StreetCamerasWalkAtEyeHeightLookingAlongAndAcrossOnSeparatePaths) {
+TEST(SyntheticPresets, StreetCamerasWalkAtEyeHeightPanningToBothSidesOnSeparatePaths) {
   const auto& ds = small_street();
   std::vector<Eigen::Vector3d> train;
-  int aligned = 0, sideways = 0, frames = 0;
+  int sideways = 0, frames = 0;
   for (const auto& s : ds.sequences) {
     // The walking direction: from the sequence's first centre to its last.
     const Eigen::Vector3d walk = s.frames.back().pose.centre - s.frames.front().pose.centre;
     const double heading = std::atan2(walk.y(), walk.x()) * 180 / M_PI;
+    double most_left = 0, most_right = 0;
     for (const auto& f : s.frames) {
       ASSERT_GT(f.pose.centre.z(), 1.45);
       ASSERT_LT(f.pose.centre.z(), 1.8);
-      const double yaw = yaw_deg(f.pose);
-      double m = std::fmod(std::abs(yaw), 90.0);
-      m = std::min(m, 90.0 - m);
-      aligned += m < 30.0;
-      double off = std::fmod(std::abs(yaw - heading), 360.0);
-      off = std::min(off, 360.0 - off);
-      sideways += off > 60.0 && off < 120.0;
+      // The view's angle from the walking direction, signed (positive to the left).
+      const double off = std::remainder(yaw_deg(f.pose) - heading, 360.0);
+      // The pan reaches 55-70 deg, plus up to 6 deg of jitter and the walk's small sway.
+      EXPECT_LT(std::abs(off), 80.0) << s.name << ": never turned further than the pan reaches";
+      most_left = std::max(most_left, off);
+      most_right = std::min(most_right, off);
+      sideways += std::abs(off) > 40.0;
       ++frames;
       if (!s.test) train.push_back(f.pose.centre);
     }
+    // Every walk looks at the facades on both sides (SfM's parallax, and ties between the sides).
+    EXPECT_GT(most_left, 40.0) << s.name;
+    EXPECT_LT(most_right, -40.0) << s.name;
   }
-  EXPECT_GT(static_cast<double>(aligned) / frames, 0.75) << "looking along or across the street";
-  // The facades either side, which give SfM its parallax (tests/synthetic/synthetic_colmap_test.cpp).
-  EXPECT_GT(static_cast<double>(sideways) / frames, 0.2) << "looking at the facades beside the walk";
+  // A sine pan of 55-70 deg spends about half its time beyond 40 deg.
+  EXPECT_GT(static_cast<double>(sideways) / frames, 0.35) << "looking at the facades beside the walk";
   // Test frames lie on other paths: far from every training frame, except where a test path
   // crosses one of the transverse training paths.
   int near = 0, test_frames = 0;
@@ -178,6 +182,7 @@ TEST(SyntheticPresets, RoomTestLoopsRunBetweenTrainingLoops) {
 TEST(SyntheticPresets, RoomLayoutAndHandHeldSequences) {
   const auto& ds = small_room();
   EXPECT_EQ(ds.name, "room");
+  EXPECT_NEAR(ds.camera.hfov_deg(), 60, 1e-9);
   EXPECT_NEAR(ds.scene.bounds_min().x(), 0, 1e-12);
   EXPECT_NEAR(ds.scene.bounds_max().x(), 4, 1e-12);
   EXPECT_NEAR(ds.scene.bounds_max().y(), 3, 1e-12);

@@ -205,6 +205,8 @@ TEST(SyntheticRender, AnyImageSizeWorks) {
   EXPECT_NEAR(c.fx, 80.0 / std::tan(30.0 * M_PI / 180.0), 1e-9);
   EXPECT_EQ(c.cx, 80.0);
   EXPECT_EQ(c.cy, 60.0);
+  EXPECT_NEAR(c.hfov_deg(), 60.0, 1e-12);
+  EXPECT_NEAR(gs::Camera::with_hfov(640, 480, 80).hfov_deg(), 80.0, 1e-12);  // both ways, any width
   EXPECT_THROW(gs::Camera::with_hfov(0, 10, 60), std::invalid_argument);
 }
 

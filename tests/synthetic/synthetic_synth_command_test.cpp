@@ -6,6 +6,7 @@
 // refusal of a taken folder and the switches reach the output.
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -122,6 +123,9 @@ TEST(SynthCommand, InspectReadsTheModel) {
   EXPECT_EQ(m.notes.at("seed"), "2");
   EXPECT_EQ(m.notes.at("size"), "96x72");
   EXPECT_EQ(m.notes.at("nuisances"), "lighting, noise, motion blur, occluders");
+  // The street's own lens when --hfov is not given: 80 deg across (fx = (W / 2) / tan(40 deg)).
+  EXPECT_NEAR(datasets::read_dataset(dir).scene.cameras.at(1).params.at(0), 48 / std::tan(40 * M_PI / 180), 1e-9);
+  EXPECT_NE(m.notes.at("generator").find(" --hfov 80 "), std::string::npos) << m.notes.at("generator");
 
   r = run("inspect '" + (dir / "model").string() + "'", tmp.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -178,6 +182,7 @@ TEST(SynthCommand, RoomWithoutNuisancesAndBadOptions) {
   EXPECT_EQ(d.test.size(), 0u);
   EXPECT_EQ(d.metadata.notes.at("nuisances"), "none");
   EXPECT_EQ(d.scene.cameras.at(1).width, 40u);
+  EXPECT_NEAR(d.scene.cameras.at(1).params.at(0), 20 / std::tan(30 * M_PI / 180), 1e-9);  // the room's 60 deg
   EXPECT_NE(r.out.find("warning: the test split is empty"), std::string::npos);
 
   r = run("synth --preset mountain --out '" + (tmp.path() / "x").string() + "'", tmp.path());
@@ -190,6 +195,13 @@ TEST(SynthCommand, RoomWithoutNuisancesAndBadOptions) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(datasets::read_dataset_metadata(tmp.path() / "y" / "metadata.json").notes.at("nuisances"),
             "lighting, motion blur");
+  // --hfov overrides the preset's lens.
+  r = run("synth --preset street --hfov 70 --train 2 --test 1 --width 16 --height 12 --texel-scale 0.3 --points 2000 "
+          "--quiet --out '" + (tmp.path() / "z").string() + "'",
+          tmp.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NEAR(datasets::read_dataset(tmp.path() / "z").scene.cameras.at(1).params.at(0), 8 / std::tan(35 * M_PI / 180),
+              1e-9);
 }
 
 }  // namespace

@@ -8,8 +8,9 @@
 //   brick, plaster and stone facades, windows, shop fronts and posters; paved ground with an
 //   asphalt road along y in [-4, 4] and zebra crossings; pillars, lamp posts, kiosks, benches,
 //   planters, vans and a fountain. Cameras at eye height (1.6 m, with walking bob) walk along
-//   paths parallel to the street and across it, filming as they go: the view pans from one
-//   side of the street to the other and back (85-100 deg either side of ahead, every 12-16 s).
+//   paths parallel to the street and across it, filming as they go with a wide lens (80 deg
+//   across, the preset's camera): the view pans from one side of the street to the other and
+//   back (55-70 deg either side of ahead, every 12-16 s).
 //   Training paths run along y = -14.3 (+x), -7.7 (-x), +14.3 (-x), +7.7 (+x) (in this order) and
 //   across at x = -20, +22; test paths along y = -11 (+x), +11 (-x) and +11 (+x), 3.3 m from the
 //   nearest training paths. Pedestrians (cylinders) walk around the square, between the paths.
@@ -58,7 +59,7 @@ struct SyntheticDataset {
   Scene scene;
   std::vector<ScenePoint> points;
   std::vector<Sequence> sequences;  // training first, then test
-  Camera camera;                    // 160 x 120, 60 degrees horizontal field of view
+  Camera camera;                    // the preset's lens at 160 x 120: street 80 deg, room 60 deg wide
   // The accuracy threshold its dataset records (docs/evaluation.md): the street like Cambridge
   // at city scale, 5 m / 10 deg; the room like a 7-Scenes room, 0.5 m / 10 deg.
   double threshold_m = 0, threshold_deg = 0;

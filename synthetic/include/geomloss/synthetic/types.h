@@ -50,6 +50,7 @@ struct Camera {
 
   // Square pixels, principal point at the image centre, the given horizontal field of view.
   static Camera with_hfov(int width, int height, double hfov_deg = 60.0);
+  double hfov_deg() const;  // horizontal field of view (degrees)
   PinholeIntrinsics intrinsics() const { return {fx, fy, cx, cy}; }
 };
 
