@@ -218,8 +218,8 @@ class DataParallelTraining : public ::testing::Test {
     return geomloss::testing::run_command(std::string(GEOMLOSS_BINARY) + " " + args);
   }
   static geomloss::testing::CommandResult one_process(const std::string& loss, const fs::path& out,
-                                                      int iterations = kSteps) {
-    return geomloss("train " + options(loss, out, iterations) + " --threads 1");
+                                                      int iterations = kSteps, int threads = 1) {
+    return geomloss("train " + options(loss, out, iterations) + " --threads " + std::to_string(threads));
   }
   static geomloss::testing::CommandResult two_ranks(const std::string& loss, const fs::path& out) {
     return geomloss("launch --nproc 2 --threads-per-proc 1 train " + options(loss, out));
@@ -243,7 +243,7 @@ class DataParallelTraining : public ::testing::Test {
     // up to about lr on a few weights (1.9e-4 relative for sigma on the street of 21 December,
     // against 4e-6 for beta). Two ranks must be no further from one process than that.
     const auto other_threads = run(loss + "_1x32_threads2");
-    const auto r3 = geomloss("train " + options(loss, other_threads) + " --threads 2");
+    const auto r3 = one_process(loss, other_threads, kSteps, 2);
     ASSERT_EQ(r3.exit_code, 0) << r3.output;
     const Difference floor = difference(a, network_of(other_threads / "checkpoints" / "final.pt"));
     std::cout << loss << ": relative L2 difference " << d.relative_l2 << ", largest " << d.largest
