@@ -119,16 +119,22 @@ SeedComparison compare_over_seeds(const std::vector<std::vector<double>>& a_per_
                       : b_all ? SeedComparison::Verdict::kBBetter : SeedComparison::Verdict::kNoClearDifference;
     return c;
   }
-  c.test = fmt::format("Wilcoxon signed-rank test on the per-image errors, one-sided p < {:g} within each of {} seeds",
+  // The test alone could favour A while B has the smaller median on every seed (it weighs B's
+  // large failures), and a sentence must not contradict the table: the medians must agree too.
+  c.test = fmt::format("Wilcoxon signed-rank test on the per-image errors, one-sided p < {:g}, and a smaller "
+                       "median error, within each of {} seeds",
                        kSignificance, c.seeds);
   bool a_all = true, b_all = true;
   for (std::size_t s = 0; s < c.seeds; ++s) {
     const SignedRankTest ab = signed_rank_test(a_per_seed[s], b_per_seed[s]);
     const SignedRankTest ba = signed_rank_test(b_per_seed[s], a_per_seed[s]);
+    const double ma = median(a_per_seed[s]), mb = median(b_per_seed[s]);
     c.p.push_back(ab.p_one_sided);
     c.p_reverse.push_back(ba.p_one_sided);
-    a_all = a_all && ab.p_one_sided < kSignificance;
-    b_all = b_all && ba.p_one_sided < kSignificance;
+    c.median_a.push_back(ma);
+    c.median_b.push_back(mb);
+    a_all = a_all && ab.p_one_sided < kSignificance && ma < mb;
+    b_all = b_all && ba.p_one_sided < kSignificance && mb < ma;
   }
   c.verdict = a_all ? SeedComparison::Verdict::kABetter
                     : b_all ? SeedComparison::Verdict::kBBetter : SeedComparison::Verdict::kNoClearDifference;

@@ -91,6 +91,30 @@ TEST(experiments_statistics, TheRuleOverSeeds) {
   EXPECT_THROW(compare_over_seeds({a6}, {b6, b6}), std::invalid_argument);
 }
 
+TEST(experiments_statistics, FewSeedsTheTestAndTheMediansMustAgree) {
+  // Retrieval against sigma in the street: retrieval (b) is 1 better on 16 of 30 images and 90
+  // worse on 14 (it picks a view of another stretch). The signed-rank test favours a (W+ = 17 +
+  // ... + 30 = 329 of 465; p about 0.02), yet b's median (9) is the smaller on every seed, so the
+  // sentence must not say that a beats b.
+  std::vector<double> a(30, 10.0), b(16, 9.0);
+  b.insert(b.end(), 14, 100.0);
+  const SignedRankTest t = signed_rank_test(a, b);
+  EXPECT_DOUBLE_EQ(t.w_plus, 329);
+  ASSERT_LT(t.p_one_sided, kSignificance);
+  const SeedComparison c = compare_over_seeds({a, a, a}, {b, b, b});
+  EXPECT_EQ(c.verdict, SeedComparison::Verdict::kNoClearDifference);
+  ASSERT_EQ(c.median_a.size(), 3u);
+  EXPECT_DOUBLE_EQ(c.median_a[0], 10);
+  EXPECT_DOUBLE_EQ(c.median_b[0], 9);
+  const std::string s = describe(c, "sigma", "retrieval", "position");
+  EXPECT_NE(s.find("no clear difference between sigma and retrieval in position over 3 seeds"), std::string::npos) << s;
+  EXPECT_NE(s.find("medians 10, 10, 10 for sigma, 9, 9, 9 for retrieval"), std::string::npos) << s;
+  // With the medians on its side too, the same test gives the verdict.
+  std::vector<double> b_worse(16, 11.0);
+  b_worse.insert(b_worse.end(), 14, 100.0);
+  EXPECT_EQ(compare_over_seeds({a, a, a}, {b_worse, b_worse, b_worse}).verdict, SeedComparison::Verdict::kABetter);
+}
+
 TEST(experiments_statistics, Sentences) {
   const std::vector<double> a6 = {1, 1, 1, 1, 1, 1}, b6 = {2, 3, 4, 5, 6, 7};
   const std::string yes = describe(compare_over_seeds({a6, a6}, {b6, b6}), "sigma", "beta", "position");

@@ -28,7 +28,9 @@ SignedRankTest signed_rank_test(const std::vector<double>& a, const std::vector<
 
 // The rule for "A beats B" in one error (position or rotation) over seeds: with 6 or more
 // seeds, A's median error is smaller on every seed; with fewer, the signed-rank test on the
-// per-image errors favours A at p < 0.05 within every seed. Each seed's a[i], b[i] are the
+// per-image errors favours A at p < 0.05 within every seed AND A's median error is the smaller
+// on every seed (the test alone weighs B's large failures and could say "A beats B" beside a
+// table where B's medians are smaller). Each seed's a[i], b[i] are the
 // per-image errors of that seed's two runs on the same images, in the same order.
 struct SeedComparison {
   enum class Verdict { kABetter, kBBetter, kNoClearDifference };
@@ -37,7 +39,7 @@ struct SeedComparison {
   std::string test;         // what was applied, for the report
   std::vector<double> p;    // per seed (the fewer-than-6 rule), for A and for B better
   std::vector<double> p_reverse;
-  std::vector<double> median_a, median_b;  // per seed (the 6-or-more rule)
+  std::vector<double> median_a, median_b;  // per seed (both rules)
 };
 inline constexpr std::size_t kSeedsForSignRule = 6;
 inline constexpr double kSignificance = 0.05;
