@@ -32,9 +32,24 @@ struct EvalOptions {
   bool allow_other_dataset = false;
 };
 
+// The reprojection error line (docs/evaluation.md, "Reprojection error").
+void print_reprojection(const ev::EvalSummary& s) {
+  const std::size_t na = s.count - s.reprojection_images;
+  if (s.reprojection_images == 0) {
+    std::cout << "  reprojection error: n/a (no image of the split observes a scene point)\n";
+    return;
+  }
+  std::cout << fmt::format("  reprojection error (full image, pixels): median {:.4g} px over {} images ({} failed{}), "
+                           "{:.1f} % of their points in view\n",
+                           s.median_reprojection_px, s.reprojection_images, s.reprojection_failed,
+                           na ? fmt::format(", {} n/a without observed points", na) : std::string(),
+                           100 * s.points_in_view);
+}
+
 void print_errors(const ev::EvalSummary& s) {
   std::cout << fmt::format("  median error {:.3f} m, {:.2f} deg; mean {:.3f} m, {:.2f} deg\n", s.median_position_m,
                            s.median_rotation_deg, s.mean_position_m, s.mean_rotation_deg);
+  print_reprojection(s);
   for (const auto& [t, fraction] : s.accuracy) {
     std::cout << fmt::format("  within {:g} m and {:g} deg: {:.1f} %\n", t.position_m, t.rotation_deg, 100 * fraction);
   }
@@ -50,6 +65,7 @@ void run_eval(const EvalOptions& o) {
     const ev::EvalSummary s = ev::summarize(ev::results_against_labels(dataset, predictions));
     std::cout << fmt::format("eval: mean training pose, {} {} images of {}\n", s.count, o.split, scene);
     std::cout << fmt::format("  median error {:.3f} m, {:.2f} deg\n", s.median_position_m, s.median_rotation_deg);
+    print_reprojection(s);
     std::cout << "  written: " << o.out << "/{per_image.csv,summary.json,predicted_images.txt}\n";
     return;
   }

@@ -4,6 +4,8 @@ geomloss_add_library(evaluation STATIC
   SOURCES
     src/csv.cpp
     src/metrics.cpp
+    src/reprojection_error.cpp
+    src/error_directions.cpp
     src/summary_json.cpp
     src/eval_dir.cpp
     src/predictions.cpp

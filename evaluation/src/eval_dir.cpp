@@ -13,6 +13,8 @@
 #include <fmt/format.h>
 
 #include "csv.h"
+#include "geomloss/datasets/visibility.h"
+#include "geomloss/evaluation/error_directions.h"
 #include "geomloss/evaluation/results.h"
 #include "geomloss/quaternion.h"
 #include "geomloss/sfm/colmap_io.h"
@@ -82,6 +84,14 @@ std::string per_image_csv(const std::vector<PoseResult>& results,
     row.push_back(g9(position_error_m(r)));
     row.push_back(g9(rotation_error_deg(r)));
     row.push_back(g9(r.inference_ms));
+    const ReprojectionError& e = r.reprojection;
+    row.push_back(e.available() ? g9(e.mean_px) : "n/a");
+    row.push_back(e.available() ? g9(e.median_px) : "n/a");
+    row.push_back(std::to_string(e.visible));
+    row.push_back(std::to_string(e.in_view));
+    const ErrorDirections d = error_directions(r);
+    for (int i = 0; i < 3; ++i) row.push_back(r.localized ? g9(d.position[i]) : "");
+    for (int i = 0; i < 3; ++i) row.push_back(r.localized ? g9(d.rotation_deg[i]) : "");
     for (const auto& [name, value] : r.extra_columns) row.push_back(g9(value));
     csv += detail::csv_line(row);
   }
@@ -139,10 +149,9 @@ nlohmann::json read_summary_json(const fs::path& path) {
   }
   if (!j.is_object()) throw sfm::FormatError(path.string(), "expected a JSON object");
   const auto version = j.find("geomloss_eval");
-  if (version == j.end() || !version->is_number_integer() ||
-      version->get<int>() != kEvalDirVersion) {
-    throw sfm::FormatError(path.string(), "expected \"geomloss_eval\": " +
-                                              std::to_string(kEvalDirVersion));
+  if (version == j.end() || !version->is_number_integer() || version->get<int>() < 1 ||
+      version->get<int>() > kEvalDirVersion) {
+    throw sfm::FormatError(path.string(), "expected \"geomloss_eval\": 1 to " + std::to_string(kEvalDirVersion));
   }
   summary_from_json(j, path.string());  // checks the computed keys
   const std::string problem = detail::info_problem(j);
@@ -150,7 +159,57 @@ nlohmann::json read_summary_json(const fs::path& path) {
   return j;
 }
 
-PoseResult parse_row(const CsvRowReader& row, const std::vector<std::string>& extras) {
+constexpr std::size_t kVersion1Columns = 18;  // up to inference_ms
+
+// Columns 19-28 of a version-2 row: the reprojection error and the error directions, checked
+// against each other and against the poses.
+void parse_reprojection_and_directions(const CsvRowReader& row, PoseResult& r) {
+  const auto count = [&](std::size_t i) -> std::size_t {
+    const std::string& text = row.fields[i];
+    std::size_t value = 0;
+    const bool digits = !text.empty() && text.size() <= 18 &&
+                        std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+    if (!digits) row.fail(fmt::format("column {} ({}) '{}': expected a count", i + 1, row.column_name(i), text));
+    for (char c : text) value = 10 * value + static_cast<std::size_t>(c - '0');
+    return value;
+  };
+  ReprojectionError& e = r.reprojection;
+  e.visible = count(20);
+  e.in_view = count(21);
+  if (e.visible == 0) {
+    if (row.fields[18] != "n/a" || row.fields[19] != "n/a" || e.in_view != 0) {
+      row.fail("an image with no observed point (points_visible 0) has reprojection errors n/a and points_in_view 0");
+    }
+  } else {
+    e.mean_px = row.number(18, true);
+    e.median_px = row.number(19, true);
+    const bool failed = e.in_view == 0;
+    if (e.in_view > e.visible || e.mean_px < 0 || e.median_px < 0 ||
+        failed != (std::isinf(e.mean_px) && std::isinf(e.median_px)) || (!r.localized && !failed)) {
+      row.fail("the reprojection columns disagree: points_in_view must be at most points_visible, the errors "
+               "non-negative, and both inf exactly when no point is in view (always for a failed image)");
+    }
+  }
+  const ErrorDirections expected = error_directions(r);
+  for (std::size_t i = 0; i < 6; ++i) {
+    const std::size_t column = 22 + i;
+    if (!r.localized) {
+      if (!row.fields[column].empty()) row.fail(fmt::format("column {} ({}): expected empty for a failed image", column + 1, row.column_name(column)));
+      continue;
+    }
+    const double value = row.number(column);
+    const double want = i < 3 ? expected.position[static_cast<int>(i)] : expected.rotation_deg[static_cast<int>(i - 3)];
+    const double tolerance = i < 3 ? 1e-7 * (1 + r.label_centre.cwiseAbs().maxCoeff() +
+                                             r.predicted_centre.cwiseAbs().maxCoeff())
+                                   : 1e-5;
+    if (!(std::abs(value - want) <= tolerance)) {
+      row.fail(fmt::format("column {} ({}) {} disagrees with the poses on the line ({})", column + 1,
+                           row.column_name(column), row.fields[column], g9(want)));
+    }
+  }
+}
+
+PoseResult parse_row(const CsvRowReader& row, const std::vector<std::string>& extras, std::size_t standard) {
   PoseResult r;
   r.image = row.fields[0];
   if (r.image.empty()) row.fail("column 1 (image): empty image name");
@@ -172,7 +231,7 @@ PoseResult parse_row(const CsvRowReader& row, const std::vector<std::string>& ex
   const double rotation = row.number(16, true);
   r.inference_ms = row.number(17);
   for (std::size_t i = 0; i < extras.size(); ++i) {
-    r.extra_columns.emplace_back(extras[i], row.number(18 + i));
+    r.extra_columns.emplace_back(extras[i], row.number(standard + i));
   }
   // The error columns must be those of the poses (a hand-edited file is caught here). The
   // tolerances allow for the 9 significant digits the poses are written with.
@@ -192,11 +251,16 @@ PoseResult parse_row(const CsvRowReader& row, const std::vector<std::string>& ex
                          row.fields[15], row.fields[16], g9(expected_position),
                          g9(expected_rotation)));
   }
+  if (standard > kVersion1Columns) parse_reprojection_and_directions(row, r);
   return r;
 }
 
-std::vector<PoseResult> read_per_image_csv(const fs::path& path) {
-  const auto& standard = per_image_columns();
+// `version` is summary.json's: a version-1 file has the first 18 standard columns.
+std::vector<PoseResult> read_per_image_csv(const fs::path& path, int version) {
+  const std::vector<std::string> standard(
+      per_image_columns().begin(),
+      per_image_columns().begin() +
+          static_cast<std::ptrdiff_t>(version == 1 ? kVersion1Columns : per_image_columns().size()));
   std::vector<std::string> extras;
   std::vector<PoseResult> results;
   std::set<std::string> names;
@@ -221,7 +285,7 @@ std::vector<PoseResult> read_per_image_csv(const fs::path& path) {
                                          expected));
     }
     const CsvRowReader row{path.string(), line_number, fields};
-    results.push_back(parse_row(row, extras));
+    results.push_back(parse_row(row, extras, standard.size()));
     if (!names.insert(results.back().image).second) {
       row.fail("image '" + results.back().image + "' is listed twice");
     }
@@ -237,7 +301,11 @@ const std::vector<std::string>& per_image_columns() {
       "image",    "pred_x",   "pred_y",   "pred_z",   "pred_qw",          "pred_qx",
       "pred_qy",  "pred_qz",  "label_x",  "label_y",  "label_z",          "label_qw",
       "label_qx", "label_qy", "label_qz", "position_error_m", "rotation_error_deg",
-      "inference_ms"};
+      "inference_ms",
+      // version 2: the reprojection error (reprojection_error.h) and the error directions
+      // (error_directions.h)
+      "reprojection_mean_px", "reprojection_median_px", "points_visible", "points_in_view",
+      "right_m", "down_m", "forward_m", "pitch_deg", "yaw_deg", "roll_deg"};
   return columns;
 }
 
@@ -270,14 +338,23 @@ std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,
   std::unordered_map<std::string, sfm::image_t> id_of_name;
   for (const auto& [id, image] : dataset.scene.images) id_of_name.emplace(image.name, id);
   std::set<sfm::image_t> seen;
-  std::vector<PoseResult> results;
-  results.reserve(predictions.size());
+  std::vector<sfm::image_t> ids;
   for (const Prediction& p : predictions) {
     const auto it = id_of_name.find(p.image);
     if (it == id_of_name.end()) {
       throw std::invalid_argument("image '" + p.image + "' is not in the dataset " + dataset.dir.string());
     }
     if (!seen.insert(it->second).second) throw std::invalid_argument("image '" + p.image + "' is listed twice");
+    ids.push_back(it->second);
+  }
+  // Every point each image observes, in the original frame (no subsampling).
+  const std::vector<datasets::ImageVisibility> visible =
+      ids.empty() ? std::vector<datasets::ImageVisibility>{} : datasets::compute_visibility(dataset.scene, ids);
+  std::vector<PoseResult> results;
+  results.reserve(predictions.size());
+  for (std::size_t k = 0; k < predictions.size(); ++k) {
+    const Prediction& p = predictions[k];
+    const auto it = id_of_name.find(p.image);
     const sfm::Image& image = dataset.scene.images.at(it->second);
     PoseResult r;
     r.image = p.image;
@@ -288,6 +365,12 @@ std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,
     r.label_q = Eigen::Vector4d(image.q[0], image.q[1], image.q[2], image.q[3]);
     r.inference_ms = p.inference_ms;
     r.extra_columns = p.extra_columns;
+    const bool usable = !r.localized || (r.predicted_centre.allFinite() && r.predicted_q.allFinite() &&
+                                         is_usable_quaternion(r.predicted_q.data()));
+    if (usable) {  // summarize() reports an unusable pose with its own message
+      r.reprojection = reprojection_error(visible[k].xyz, visible[k].intrinsics, r.localized, r.predicted_centre,
+                                          r.predicted_q, r.label_centre, r.label_q);
+    }
     results.push_back(std::move(r));
   }
   return results;
@@ -352,7 +435,7 @@ EvalRecord read_eval_dir(const fs::path& eval_dir) {
   const fs::path csv_path = eval_dir / "per_image.csv";
   record.summary = read_summary_json(summary_path);
   record.info = EvalInfo::from_json(record.summary, summary_path.string());
-  record.results = read_per_image_csv(csv_path);
+  record.results = read_per_image_csv(csv_path, record.summary["geomloss_eval"].get<int>());
   const std::size_t count = record.summary["count"].get<std::size_t>();
   const std::size_t failed = record.summary["failed"].get<std::size_t>();
   const std::size_t csv_failed = static_cast<std::size_t>(

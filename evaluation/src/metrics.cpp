@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "geomloss/evaluation/error_directions.h"
 #include "geomloss/evaluation/results.h"
 #include "geomloss/quaternion.h"
 
@@ -89,6 +90,25 @@ EvalSummary summarize(const std::vector<PoseResult>& results,
     }
     s.accuracy.emplace_back(t, static_cast<double>(within) / static_cast<double>(s.count));
   }
+  std::vector<double> reprojection_median, reprojection_mean;
+  std::size_t points = 0, in_view = 0;
+  for (const PoseResult& r : results) {
+    if (!r.reprojection.available()) continue;
+    reprojection_median.push_back(r.reprojection.median_px);
+    reprojection_mean.push_back(r.reprojection.mean_px);
+    s.reprojection_failed += r.reprojection.failed() ? 1 : 0;
+    points += r.reprojection.visible;
+    in_view += r.reprojection.in_view;
+  }
+  s.reprojection_images = reprojection_median.size();
+  if (s.reprojection_images > 0) {
+    s.median_reprojection_px = median(reprojection_median);
+    s.mean_reprojection_px = mean(reprojection_mean);
+    s.points_in_view = static_cast<double>(in_view) / static_cast<double>(points);
+  }
+  const ErrorCorrelations c = error_correlations(results);
+  s.correlation_right_yaw = c.right_yaw;
+  s.correlation_down_pitch = c.down_pitch;
   return s;
 }
 

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "geomloss/evaluation/error_directions.h"
 #include "geomloss/evaluation/plots.h"
 #include "gnuplot.h"
 
@@ -152,6 +153,36 @@ PlotFiles plot_training_curves(const TrainingLog& log, const std::string& title,
                            : panel(losses, "loss");
   }
   return detail::render_with_gnuplot(body, stem, options);
+}
+
+PlotFiles plot_error_directions(const std::vector<PoseResult>& results, const std::string& title,
+                                const std::string& units, const std::filesystem::path& stem,
+                                const PlotOptions& options) {
+  std::vector<std::vector<double>> sideways, vertical;
+  for (const PoseResult& r : results) {
+    if (!r.localized) continue;
+    const ErrorDirections d = error_directions(r);
+    sideways.push_back({d.position[0], d.rotation_deg[1]});
+    vertical.push_back({d.position[1], d.rotation_deg[0]});
+  }
+  if (sideways.empty()) throw std::invalid_argument("plot_error_directions: no localized result");
+  const ErrorCorrelations c = error_correlations(results);
+  const auto r_text = [](double r) { return std::isnan(r) ? std::string("n/a") : fmt::format("{:.2f}", r); };
+  std::string body = data_block("sideways", sideways) + data_block("vertical", vertical);
+  body += "set multiplot layout 1,2 title " + gnuplot_quote(title) + "\n";
+  const auto panel = [&](const std::string& block, const std::string& x, const std::string& y, double r, std::size_t k) {
+    return "set title " + gnuplot_quote("Pearson r = " + r_text(r)) + "\nset xlabel " +
+           gnuplot_quote(x + " (" + units + ")") + "\nset ylabel " + gnuplot_quote(y + " (deg)") +
+           "\nset grid\nset xzeroaxis\nset yzeroaxis\nplot $" + block + " using 1:2 with points pt 7 ps 0.6 lc rgb '" +
+           colour(k) + "' notitle\n";
+  };
+  body += panel("sideways", "position error to the right", "yaw (about the camera's y axis)", c.right_yaw, 0);
+  body += panel("vertical", "position error downwards", "pitch (about the camera's x axis)", c.down_pitch, 1);
+  body += "unset multiplot\n";
+  PlotOptions wide = options;
+  wide.width = std::max(options.width, 1100);
+  wide.height = std::min(options.height, 500);
+  return detail::render_with_gnuplot(body, stem, wide);
 }
 
 }  // namespace geomloss::evaluation

@@ -18,6 +18,11 @@ nlohmann::json number_or_inf(double v) {
   return v;
 }
 
+// NaN (not available) as null.
+nlohmann::json number_inf_or_null(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : number_or_inf(v); }
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
 }  // namespace
 
 const std::vector<std::string>& known_methods() {
@@ -65,6 +70,13 @@ nlohmann::json summary_to_json(const EvalSummary& s) {
   }
   j["accuracy"] = accuracy;
   j["images_per_s"] = number_or_inf(s.images_per_s);
+  j["reprojection_images"] = s.reprojection_images;
+  j["reprojection_failed"] = s.reprojection_failed;
+  j["median_reprojection_px"] = number_inf_or_null(s.median_reprojection_px);
+  j["mean_reprojection_px"] = number_inf_or_null(s.mean_reprojection_px);
+  j["points_in_view"] = number_inf_or_null(s.points_in_view);
+  j["correlation_right_yaw"] = number_inf_or_null(s.correlation_right_yaw);
+  j["correlation_down_pitch"] = number_inf_or_null(s.correlation_down_pitch);
   return j;
 }
 
@@ -114,6 +126,23 @@ EvalSummary summary_from_json(const nlohmann::json& j, const std::string& path) 
                                        " is not in [0, 1]");
     }
     s.accuracy.emplace_back(t, fraction);
+  }
+  // Version 2's keys; a version-1 file has none of them (not available).
+  if (j.contains("reprojection_images")) {
+    s.reprojection_images = count("reprojection_images");
+    s.reprojection_failed = count("reprojection_failed");
+    const auto optional_number = [&](const char* key) {
+      const auto it = j.find(key);
+      return it != j.end() && it->is_null() ? kNaN : json_number_or_inf(j, key, path);
+    };
+    s.median_reprojection_px = optional_number("median_reprojection_px");
+    s.mean_reprojection_px = optional_number("mean_reprojection_px");
+    s.points_in_view = optional_number("points_in_view");
+    s.correlation_right_yaw = optional_number("correlation_right_yaw");
+    s.correlation_down_pitch = optional_number("correlation_down_pitch");
+    if (s.reprojection_failed > s.reprojection_images || s.reprojection_images > s.count) {
+      throw sfm::FormatError(path, "'reprojection_failed' <= 'reprojection_images' <= 'count' does not hold");
+    }
   }
   return s;
 }

@@ -1,6 +1,7 @@
 // `geomloss tables` as a library call (tables_report.h).
 #include "geomloss/evaluation/tables_report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -52,6 +53,17 @@ fs::path settings_path(const nlohmann::json& summary, const char* key, const fs:
   if (it == settings->end() || !it->is_string() || it->get<std::string>().empty()) return {};
   const fs::path p = it->get<std::string>();
   return p.is_absolute() ? p : eval_dir / p;
+}
+
+// The dataset's length unit for axis labels: "m" for metric data, else "units" (an SfM model
+// without a scale), also when the dataset cannot be read.
+std::string units_of(const fs::path& dataset_dir) {
+  if (dataset_dir.empty()) return "units";
+  try {
+    return datasets::read_dataset_metadata(dataset_dir / "metadata.json").units == "metres" ? "m" : "units";
+  } catch (const std::exception&) {
+    return "units";
+  }
 }
 
 std::string run_caption(const TableRun& r) {
@@ -162,17 +174,19 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
   }
   SlugSet plot_slugs;
   for (const std::string& scene : scenes) {
-    std::vector<ErrorSeries> position, rotation;
+    std::vector<ErrorSeries> position, rotation, reprojection;
     for (const TableRun& r : runs) {
       if (r.scene != scene) continue;
       ErrorSeries p{r.method_label + (r.converged ? "" : " (did not converge)"), {}};
-      ErrorSeries q = p;
+      ErrorSeries q = p, px = p;
       for (const PoseResult& pr : r.results) {
         p.errors.push_back(position_error_m(pr));
         q.errors.push_back(rotation_error_deg(pr));
+        if (pr.reprojection.available()) px.errors.push_back(pr.reprojection.median_px);
       }
       position.push_back(std::move(p));
       rotation.push_back(std::move(q));
+      if (!px.errors.empty()) reprojection.push_back(std::move(px));
     }
     const std::string slug = plot_slugs.make(scene);
     const PlotFiles pf = plot_error_cdf(position, "position error (m)",
@@ -187,6 +201,13 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
     add_plot(rf, result);
     report.figures.push_back({scene + ": position error CDF", pf});
     report.figures.push_back({scene + ": rotation error CDF", rf});
+    if (!reprojection.empty()) {
+      const PlotFiles xf = plot_error_cdf(reprojection, "median reprojection error of an image (pixels, full image)",
+                                          scene + ": cumulative distribution of reprojection errors",
+                                          report_dir / "plots" / ("cdf_reprojection_" + slug), options.plots);
+      add_plot(xf, result);
+      report.figures.push_back({scene + ": reprojection error CDF (images that observe points)", xf});
+    }
   }
 
   // Maps and training curves, per evaluation, where their data can be found.
@@ -208,6 +229,13 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
       } catch (const std::exception& e) {
         result.skipped.push_back(r.shown_dir + ": no camera map: " + e.what());
       }
+    }
+    if (std::any_of(r.results.begin(), r.results.end(), [](const PoseResult& p) { return p.localized; })) {
+      const PlotFiles f = plot_error_directions(r.results, run_caption(r) + ": errors in the label camera's axes",
+                                                units_of(dataset_dir), report_dir / "plots" / ("directions_" + slug),
+                                                options.plots);
+      add_plot(f, result);
+      report.figures.push_back({run_caption(r) + ": sideways error against yaw, vertical against pitch", f});
     }
     const fs::path run_dir = settings_path(r.summary_json, "run_dir", r.dir);
     if (run_dir.empty()) {

@@ -1,6 +1,8 @@
 #include "geomloss/experiments/aggregate.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -36,12 +38,19 @@ Range range_of(std::vector<double> v) {
   return r;
 }
 
+double error_of(const ev::PoseResult& r, ErrorKind kind) {
+  switch (kind) {
+    case ErrorKind::kPosition: return ev::position_error_m(r);
+    case ErrorKind::kRotation: return ev::rotation_error_deg(r);
+    case ErrorKind::kReprojection: return r.reprojection.median_px;  // NaN: not available
+  }
+  return 0;
+}
+
 std::vector<double> errors(const SeedEvaluation& e, ErrorKind kind,
                            const std::vector<std::string>& order) {
   std::map<std::string, double> by_name;
-  for (const ev::PoseResult& r : e.record.results) {
-    by_name[r.image] = kind == ErrorKind::kPosition ? ev::position_error_m(r) : ev::rotation_error_deg(r);
-  }
+  for (const ev::PoseResult& r : e.record.results) by_name[r.image] = error_of(r, kind);
   std::vector<double> out;
   for (const std::string& name : order) {
     const auto it = by_name.find(name);
@@ -58,17 +67,24 @@ std::vector<double> errors(const SeedEvaluation& e, ErrorKind kind,
 
 MethodAggregate aggregate(const std::vector<SeedEvaluation>& evals, const ev::Threshold& threshold) {
   if (evals.empty()) throw std::invalid_argument("aggregate: no evaluations");
-  std::vector<double> position, rotation, accuracy;
+  std::vector<double> position, rotation, accuracy, reprojection;
   for (const SeedEvaluation& e : evals) {
     position.push_back(e.summary.median_position_m);
     rotation.push_back(e.summary.median_rotation_deg);
     accuracy.push_back(accuracy_below(e.record.results, threshold));
+    if (!std::isnan(e.summary.median_reprojection_px)) reprojection.push_back(e.summary.median_reprojection_px);
   }
   MethodAggregate a;
   a.seeds = evals.size();
   a.position_m = range_of(position);
   a.rotation_deg = range_of(rotation);
   a.accuracy = range_of(accuracy);
+  if (reprojection.size() == evals.size()) {
+    a.reprojection_px = range_of(reprojection);
+  } else {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    a.reprojection_px = {nan, nan, nan};
+  }
   return a;
 }
 
@@ -91,8 +107,23 @@ SeedComparison compare_methods(const std::vector<SeedEvaluation>& a, const std::
                                   std::to_string(order.size()) + " and " + std::to_string(sb.record.results.size()) +
                                   " images: the compared evaluations are of other images");
     }
-    ea.push_back(errors(sa, error, order));
-    eb.push_back(errors(sb, error, order));
+    std::vector<double> xa = errors(sa, error, order), xb = errors(sb, error, order);
+    if (error == ErrorKind::kReprojection) {  // images without observed points have none
+      std::vector<double> ka, kb;
+      for (std::size_t i = 0; i < xa.size(); ++i) {
+        if (std::isnan(xa[i]) || std::isnan(xb[i])) continue;
+        ka.push_back(xa[i]);
+        kb.push_back(xb[i]);
+      }
+      if (ka.empty()) {
+        throw std::invalid_argument(sa.dir.string() + " and " + sb.dir.string() +
+                                    ": no image has a reprojection error in both");
+      }
+      xa = std::move(ka);
+      xb = std::move(kb);
+    }
+    ea.push_back(std::move(xa));
+    eb.push_back(std::move(xb));
   }
   return compare_over_seeds(ea, eb);
 }

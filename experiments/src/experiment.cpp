@@ -62,11 +62,21 @@ struct Layout {
 // The evaluations of one method on one dataset: one per seed, or one.
 using MethodEvals = std::vector<SeedEvaluation>;
 
+// "x m, q deg, r px (ranges)": the reprojection error third, "n/a" where no image observes a point.
 std::string cell(const MethodAggregate& a) {
-  if (a.seeds == 1) return fmt::format("{:.3g} m, {:.3g} deg", a.position_m.median, a.rotation_deg.median);
-  return fmt::format("{:.3g} m, {:.3g} deg ({:.3g}-{:.3g} m, {:.3g}-{:.3g} deg)", a.position_m.median,
-                     a.rotation_deg.median, a.position_m.min, a.position_m.max, a.rotation_deg.min, a.rotation_deg.max);
+  const bool px = !std::isnan(a.reprojection_px.median);
+  const std::string reprojection = px ? fmt::format(", {:.3g} px", a.reprojection_px.median) : ", n/a px";
+  if (a.seeds == 1) {
+    return fmt::format("{:.3g} m, {:.3g} deg{}", a.position_m.median, a.rotation_deg.median, reprojection);
+  }
+  return fmt::format("{:.3g} m, {:.3g} deg{} ({:.3g}-{:.3g} m, {:.3g}-{:.3g} deg{})", a.position_m.median,
+                     a.rotation_deg.median, reprojection, a.position_m.min, a.position_m.max, a.rotation_deg.min,
+                     a.rotation_deg.max,
+                     px ? fmt::format(", {:.3g}-{:.3g} px", a.reprojection_px.min, a.reprojection_px.max) : "");
 }
+
+// JSON null for a value that is not available.
+nlohmann::json number_or_null(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
 
 std::string percent_cell(const MethodAggregate& a) {
   if (a.seeds == 1) return fmt::format("{:.1f}", 100 * a.accuracy.median);
@@ -213,7 +223,9 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
   nlohmann::json summary = {{"title", plan.title}, {"seeds", plan.seeds}, {"datasets", nlohmann::json::object()}};
 
   ev::Table headline;
-  headline.title = "Median position and rotation error over the test images: the median over seeds (the range)";
+  headline.title =
+      "Median position, rotation and reprojection error (pixels of the full image, all observed points) over the "
+      "test images: the median over seeds (the range)";
   headline.header = {ev::plain_cell("method")};
   ev::Table accuracy;
   accuracy.title = "Accuracy (% of test images strictly within the scene's threshold): the median over seeds (range)";
@@ -251,13 +263,17 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
       for (const SeedEvaluation& s : e) {
         per_seed.push_back({{"seed", s.seed}, {"eval_dir", fs::relative(s.dir, at.root).generic_string()},
                             {"median_position_m", s.summary.median_position_m},
-                            {"median_rotation_deg", s.summary.median_rotation_deg}});
+                            {"median_rotation_deg", s.summary.median_rotation_deg},
+                            {"median_reprojection_px", number_or_null(s.summary.median_reprojection_px)}});
       }
       summary["datasets"][d.name]["methods"][m.name] = {
           {"label", m.label}, {"seeds", a.seeds},
           {"median_position_m", a.position_m.median}, {"min_position_m", a.position_m.min},
           {"max_position_m", a.position_m.max}, {"median_rotation_deg", a.rotation_deg.median},
           {"min_rotation_deg", a.rotation_deg.min}, {"max_rotation_deg", a.rotation_deg.max},
+          {"median_reprojection_px", number_or_null(a.reprojection_px.median)},
+          {"min_reprojection_px", number_or_null(a.reprojection_px.min)},
+          {"max_reprojection_px", number_or_null(a.reprojection_px.max)},
           {"accuracy", a.accuracy.median}, {"per_seed", per_seed}};
     }
     headline.rows.push_back(row);
@@ -271,7 +287,15 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
     const PlanMethod& ma = plan.method(a);
     const PlanMethod& mb = plan.method(b);
     for (const PlanDataset& d : plan.datasets) {
-      for (const auto& [kind, what] : {std::pair{ErrorKind::kPosition, "position"}, std::pair{ErrorKind::kRotation, "rotation"}}) {
+      const auto& ea = evals.at(d.name).at(a);
+      const auto& eb = evals.at(d.name).at(b);
+      const auto has_reprojection = [](const MethodEvals& e) {
+        return std::all_of(e.begin(), e.end(), [](const SeedEvaluation& s) { return s.summary.reprojection_images > 0; });
+      };
+      std::vector<std::pair<ErrorKind, const char*>> errors = {{ErrorKind::kPosition, "position"},
+                                                               {ErrorKind::kRotation, "rotation"}};
+      if (has_reprojection(ea) && has_reprojection(eb)) errors.emplace_back(ErrorKind::kReprojection, "reprojection error");
+      for (const auto& [kind, what] : errors) {
         const SeedComparison c = compare_methods(evals.at(d.name).at(a), evals.at(d.name).at(b), kind);
         const std::string sentence = d.name + ": " + describe(c, ma.label, mb.label, what) + ".";
         findings.paragraphs.push_back(sentence);
@@ -337,9 +361,11 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
   ev::ReportSection about{"What this is", {fmt::format(
       "{} datasets x {} methods, {} seed(s) per trained method ({}). Numbers are from this run ({:.0f} s; {} of {} "
       "steps reused from an earlier run with the same commands). A sentence 'A beats B' needs, with 6 or more seeds, "
-      "A better on every seed, and with fewer a one-sided Wilcoxon signed-rank test on the per-image errors at "
-      "p < 0.05 within every seed; otherwise the report says there is no clear difference. The detailed tables "
-      "and plots below show seed {}.",
+      "A's median error smaller on every seed, and with fewer a one-sided Wilcoxon signed-rank test on the "
+      "per-image errors at p < 0.05 and A's median error smaller, both within every seed; otherwise the report "
+      "says there is no clear difference. The reprojection error is each test image's median distance, in pixels "
+      "of the full image, between its observed points projected with the label and with the predicted pose "
+      "(docs/evaluation.md). The detailed tables and plots below show seed {}.",
       plan.datasets.size(), plan.methods.size(), plan.seeds.size(),
       fmt::join(plan.seeds.begin(), plan.seeds.end(), ", "), seconds,
       std::count_if(steps.records().begin(), steps.records().end(), [](const StepRecord& r) { return r.cached; }),

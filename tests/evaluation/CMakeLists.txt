@@ -5,6 +5,9 @@ set(EVALUATION_TEST_INCLUDES ${CMAKE_CURRENT_SOURCE_DIR})
 geomloss_add_test(evaluation_metrics_test
   SOURCES metrics_test.cpp
   LIBS geomloss::test_support geomloss::evaluation)
+geomloss_add_test(evaluation_reprojection_error_test
+  SOURCES reprojection_error_test.cpp
+  LIBS geomloss::test_support geomloss::evaluation)
 geomloss_add_test(evaluation_eval_dir_test
   SOURCES eval_dir_test.cpp
   LIBS geomloss::test_support geomloss::evaluation)

@@ -3,6 +3,8 @@
 // lines, and bad input named by file and line.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -97,14 +99,18 @@ TEST_F(EvalDirTest, WritesTheContractsFilesAndReadsThemBack) {
   ASSERT_EQ(lines.size(), 4u);
   EXPECT_EQ(lines[0],
             "image,pred_x,pred_y,pred_z,pred_qw,pred_qx,pred_qy,pred_qz,label_x,label_y,label_z,"
-            "label_qw,label_qx,label_qy,label_qz,position_error_m,rotation_error_deg,inference_ms");
-  // frame,3: label centre (100, 199.5, 5), predicted 2 m along x, the same q.
+            "label_qw,label_qx,label_qy,label_qz,position_error_m,rotation_error_deg,inference_ms,"
+            "reprojection_mean_px,reprojection_median_px,points_visible,points_in_view,right_m,down_m,forward_m,"
+            "pitch_deg,yaw_deg,roll_deg");
+  // frame,3: label centre (100, 199.5, 5), predicted 2 m along x, the same q. The fixture's images
+  // observe no point: no reprojection error. World +x is the camera's forward (the rows of R):
+  // the 2 m are (right, down, forward) = (0, 0, 2), no rotation.
   EXPECT_EQ(lines[2],
-            "\"frame,3.png\",102,199.5,5,0.5,0.5,-0.5,0.5,100,199.5,5,0.5,0.5,-0.5,0.5,2,0,2.5");
-  EXPECT_EQ(lines[3], "frame_8.png,,,,,,,,100,207,5,0.5,0.5,-0.5,0.5,inf,inf,40");
+            "\"frame,3.png\",102,199.5,5,0.5,0.5,-0.5,0.5,100,199.5,5,0.5,0.5,-0.5,0.5,2,0,2.5,n/a,n/a,0,0,0,0,2,0,0,0");
+  EXPECT_EQ(lines[3], "frame_8.png,,,,,,,,100,207,5,0.5,0.5,-0.5,0.5,inf,inf,40,n/a,n/a,0,0,,,,,,");
 
   const nlohmann::json s = nlohmann::json::parse(read_file_bytes(eval_dir() / "summary.json"));
-  EXPECT_EQ(s["geomloss_eval"], 1);
+  EXPECT_EQ(s["geomloss_eval"], 2);
   EXPECT_EQ(s["count"], 3);
   EXPECT_EQ(s["failed"], 1);
   EXPECT_DOUBLE_EQ(s["median_position_m"].get<double>(), 2.0);  // {0.5, 2, inf}
@@ -161,8 +167,8 @@ TEST_F(EvalDirTest, ExtraColumnsFollowInOrder) {
   for (auto& r : in) r.extra_columns = {{"features_ms", 1.5}, {"total_ms", r.inference_ms}};
   write_eval_dir(eval_dir(), dataset_, in, make_info("baseline", "Active Search"), 3);
   const auto lines = lines_of(read_file_bytes(eval_dir() / "per_image.csv"));
-  EXPECT_NE(lines[0].find(",inference_ms,features_ms,total_ms"), std::string::npos) << lines[0];
-  EXPECT_EQ(lines[3].substr(lines[3].size() - 13), "inf,40,1.5,40");
+  EXPECT_NE(lines[0].find(",roll_deg,features_ms,total_ms"), std::string::npos) << lines[0];
+  EXPECT_EQ(lines[3].substr(lines[3].size() - 31), "inf,40,n/a,n/a,0,0,,,,,,,1.5,40");
   const EvalRecord back = read_eval_dir(eval_dir());
   ASSERT_EQ(back.results[2].extra_columns.size(), 2u);
   EXPECT_EQ(back.results[2].extra_columns[0], std::make_pair(std::string("features_ms"), 1.5));
@@ -204,19 +210,19 @@ TEST_F(EvalDirTest, ReaderNamesFileAndLine) {
   expect_format_error("per_image.csv", "line 1", "expected the header image,pred_x,pred_y");
 
   write_with_csv_line(3, "frame_7.png,1,2");
-  expect_format_error("per_image.csv", "line 3", "3 fields, expected 18");
+  expect_format_error("per_image.csv", "line 3", "3 fields, expected 28");
 
   write_with_csv_line(
-      2, "frame_7.png,100.5,abc,5,0.7,0,-0.7,0,100,205.5,5,0.707106781,0,-0.707106781,0,0.5,10,1");
+      2, "frame_7.png,100.5,abc,5,0.7,0,-0.7,0,100,205.5,5,0.707106781,0,-0.707106781,0,0.5,10,1,n/a,n/a,0,0,0,0,0,0,0,0");
   expect_format_error("per_image.csv", "line 2", "column 3 (pred_y) 'abc': expected a finite");
 
   write_with_csv_line(
-      2, "frame_7.png,,1,5,0.7,0,-0.7,0,100,205.5,5,0.707106781,0,-0.707106781,0,0.5,10,1");
+      2, "frame_7.png,,1,5,0.7,0,-0.7,0,100,205.5,5,0.707106781,0,-0.707106781,0,0.5,10,1,n/a,n/a,0,0,0,0,0,0,0,0");
   expect_format_error("per_image.csv", "line 2", "all numbers or all empty");
 
   // Errors that do not belong to the poses (a hand-edited file).
   write_with_csv_line(2, "frame_7.png,100,205.5,5,0.707106781,0,-0.707106781,0,100,205.5,5,"
-                         "0.707106781,0,-0.707106781,0,0.5,10,1");
+                         "0.707106781,0,-0.707106781,0,0.5,10,1,n/a,n/a,0,0,0,0,0,0,0,0");
   expect_format_error("per_image.csv", "line 2", "disagree with the poses");
 
   write_with_csv_line(2, "\"frame_7.png,100");
@@ -224,7 +230,108 @@ TEST_F(EvalDirTest, ReaderNamesFileAndLine) {
 
   // An empty line is a row of one field, not something to skip.
   write_with_csv_line(3, "");
-  expect_format_error("per_image.csv", "line 3", "1 fields, expected 18");
+  expect_format_error("per_image.csv", "line 3", "1 fields, expected 28");
+}
+
+// The reprojection error over an image's observed points, against a second implementation
+// (Eigen's quaternion and a plain pinhole), through per_image.csv and summary.json and back.
+TEST_F(EvalDirTest, ReprojectionErrorOverEveryObservedPoint) {
+  sfm::Image& seven = dataset_.scene.images.at(7);
+  for (int i = 0; i < 40; ++i) {  // frame_7 observes every point; frame,3 and frame_8 none
+    sfm::Point2D p;
+    p.point3D_id = static_cast<sfm::point3D_t>(1000 + i);
+    seven.points2D.push_back(p);
+    dataset_.scene.points3D.at(p.point3D_id).track.push_back({7, static_cast<sfm::point2D_t>(i)});
+  }
+  const auto in = results();
+  write_eval_dir(eval_dir(), dataset_, in, make_info("sigma", "s"), 1);
+  const EvalRecord back = read_eval_dir(eval_dir());
+  const Eigen::Quaterniond label(seven.q[0], seven.q[1], seven.q[2], seven.q[3]);
+  const Eigen::Quaterniond predicted(in[0].q[0], in[0].q[1], in[0].q[2], in[0].q[3]);
+  std::vector<double> distances;
+  std::size_t in_view = 0;
+  for (int i = 0; i < 40; ++i) {
+    const Eigen::Vector3d g = dataset_.scene.points3D.at(static_cast<sfm::point3D_t>(1000 + i)).xyz;
+    const Eigen::Vector3d a = label.normalized().toRotationMatrix() * (g - seven.centre());
+    const Eigen::Vector3d b = predicted.normalized().toRotationMatrix() * (g - in[0].centre);
+    ASSERT_GT(a.z(), 0);
+    ASSERT_GT(b.z(), 0);  // the fixture's prediction keeps every point in front
+    const Eigen::Vector2d ua(500 * a.x() / a.z() + 320, 500 * a.y() / a.z() + 240);
+    const Eigen::Vector2d ub(500 * b.x() / b.z() + 320, 500 * b.y() / b.z() + 240);
+    distances.push_back((ua - ub).norm());
+    in_view += ub.x() >= 0 && ub.x() <= 640 && ub.y() >= 0 && ub.y() <= 480 ? 1 : 0;
+  }
+  std::sort(distances.begin(), distances.end());
+  const double median = (distances[19] + distances[20]) / 2;
+  double mean = 0;
+  for (double d : distances) mean += d / 40;
+  const ReprojectionError& e = back.results[0].reprojection;
+  EXPECT_EQ(e.visible, 40u);
+  EXPECT_EQ(e.in_view, in_view);
+  EXPECT_GT(in_view, 0u);
+  EXPECT_LT(in_view, 40u);  // some leave the predicted image: counted, not in view
+  EXPECT_NEAR(e.median_px, median, 1e-6 * median);
+  EXPECT_NEAR(e.mean_px, mean, 1e-6 * mean);
+  EXPECT_FALSE(back.results[1].reprojection.available());  // frame,3 observes nothing
+  EXPECT_FALSE(back.results[2].reprojection.available());
+  const nlohmann::json s = nlohmann::json::parse(read_file_bytes(eval_dir() / "summary.json"));
+  EXPECT_EQ(s["reprojection_images"], 1);
+  EXPECT_EQ(s["reprojection_failed"], 0);
+  EXPECT_NEAR(s["median_reprojection_px"].get<double>(), median, 1e-6 * median);
+  EXPECT_NEAR(s["points_in_view"].get<double>(), static_cast<double>(in_view) / 40, 1e-12);
+  // frame_8 failed: with observations it is a reprojection failure (+inf, none in view).
+  sfm::Image& eight = dataset_.scene.images.at(8);
+  eight.points2D = seven.points2D;
+  for (int i = 0; i < 40; ++i) {
+    dataset_.scene.points3D.at(static_cast<sfm::point3D_t>(1000 + i)).track.push_back({8, static_cast<sfm::point2D_t>(i)});
+  }
+  write_eval_dir(eval_dir(), dataset_, in, make_info("sigma", "s"), 1);
+  const EvalRecord again = read_eval_dir(eval_dir());
+  EXPECT_TRUE(again.results[2].reprojection.failed());
+  EXPECT_EQ(again.results[2].reprojection.in_view, 0u);
+  EXPECT_EQ(again.summary["reprojection_failed"], 1);
+  EXPECT_EQ(again.summary["mean_reprojection_px"], "inf");
+  // A hand-edited row whose counts disagree is named by file and line.
+  auto lines = lines_of(read_file_bytes(eval_dir() / "per_image.csv"));
+  const std::string row = lines[1];
+  const std::string visible = ",40," + std::to_string(in_view) + ",";
+  ASSERT_NE(row.find(visible), std::string::npos) << row;
+  lines[1] = row.substr(0, row.find(visible)) + ",40,41," + row.substr(row.find(visible) + visible.size());
+  std::string text;
+  for (const auto& l : lines) text += l + "\n";
+  write_text(eval_dir() / "per_image.csv", text);
+  expect_format_error("per_image.csv", "line 2", "points_in_view must be at most points_visible");
+}
+
+// Directories written before the metric (version 1) are still read; the metric is not available.
+TEST_F(EvalDirTest, ReadsVersionOneDirectories) {
+  write_eval_dir(eval_dir(), dataset_, results(), make_info("beta", "beta = 500"), 10);
+  nlohmann::json j = nlohmann::json::parse(read_file_bytes(eval_dir() / "summary.json"));
+  j["geomloss_eval"] = 1;
+  for (const char* key : {"reprojection_images", "reprojection_failed", "median_reprojection_px",
+                          "mean_reprojection_px", "points_in_view", "correlation_right_yaw", "correlation_down_pitch"}) {
+    j.erase(key);
+  }
+  write_text(eval_dir() / "summary.json", j.dump(2));
+  auto lines = lines_of(read_file_bytes(eval_dir() / "per_image.csv"));
+  std::string text;
+  for (const std::string& l : lines) {  // the first 18 columns (no field of the fixture holds a quoted comma after col 1)
+    std::size_t at = 0;
+    int commas = 0;
+    bool quoted = false;
+    for (; at < l.size(); ++at) {
+      if (l[at] == '"') quoted = !quoted;
+      if (l[at] == ',' && !quoted && ++commas == 18) break;
+    }
+    text += l.substr(0, at) + "\n";
+  }
+  write_text(eval_dir() / "per_image.csv", text);
+  const EvalRecord back = read_eval_dir(eval_dir());
+  ASSERT_EQ(back.results.size(), 3u);
+  EXPECT_FALSE(back.results[0].reprojection.available());
+  EXPECT_EQ(back.results[0].image, "frame_7.png");
+  const EvalSummary s = summary_from_json(back.summary, "summary.json");
+  EXPECT_TRUE(std::isnan(s.median_reprojection_px));
 }
 
 TEST_F(EvalDirTest, ReaderChecksSummaryJson) {
@@ -247,7 +354,7 @@ TEST_F(EvalDirTest, ReaderChecksSummaryJson) {
   j = nlohmann::json::parse(good);
   j.erase("geomloss_eval");
   write_text(eval_dir() / "summary.json", j.dump());
-  expect_format_error("summary.json", "", "\"geomloss_eval\": 1");
+  expect_format_error("summary.json", "", "\"geomloss_eval\": 1 to 2");
 
   fs::remove(eval_dir() / "summary.json");
   expect_format_error("summary.json", "", "cannot open");

@@ -92,4 +92,12 @@ PlotFiles plot_beta_sweep(const std::vector<std::pair<double, EvalSummary>>& run
                           const std::string& title, const std::filesystem::path& stem,
                           const PlotOptions& options = {});
 
+// Where the errors go (error_directions.h): two scatter panels over the localized results,
+// sideways position error (right, in the dataset's units) against yaw, and vertical (down)
+// against pitch, each titled with its Pearson correlation. std::invalid_argument when no result
+// is localized.
+PlotFiles plot_error_directions(const std::vector<PoseResult>& results, const std::string& title,
+                                const std::string& units, const std::filesystem::path& stem,
+                                const PlotOptions& options = {});
+
 }  // namespace geomloss::evaluation

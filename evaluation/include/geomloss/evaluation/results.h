@@ -7,11 +7,14 @@
 //
 // Conventions: centres in the ORIGINAL frame of the dataset (not centred); quaternions
 // Hamilton (w, x, y, z) rotating world into camera. A failed image (no pose) has errors +inf,
-// which count in medians, means (=> inf) and accuracies (never within a threshold).
+// which count in medians, means (=> inf) and accuracies (never within a threshold). Beside the
+// pose errors, each image's reprojection error (reprojection_error.h) and its errors in the
+// label camera's axes (error_directions.h).
 #pragma once
 
 #include <cstddef>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -20,10 +23,14 @@
 #include <nlohmann/json.hpp>
 
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/evaluation/reprojection_error.h"
 
 namespace geomloss::evaluation {
 
-inline constexpr int kEvalDirVersion = 1;
+// 2: per_image.csv has the reprojection and error-direction columns and summary.json their
+// summary. Directories of version 1 (without them) are still read: their reprojection errors
+// are not available.
+inline constexpr int kEvalDirVersion = 2;
 
 // A method's answer for one image of a dataset split: the pose in the dataset's ORIGINAL
 // frame, or none (a failed query). write_eval_dir looks the image's label up in the dataset.
@@ -64,6 +71,9 @@ struct PoseResult {
   Eigen::Vector4d predicted_q = Eigen::Vector4d(1, 0, 0, 0);
   Eigen::Vector4d label_q = Eigen::Vector4d(1, 0, 0, 0);    // w, x, y, z, world-to-camera
   double inference_ms = 0;           // time for this image
+  // Over the image's observed points (not available: the image observes none, or the directory
+  // predates the metric).
+  ReprojectionError reprojection;
   // Extra named timing columns appended to the CSV in this order, e.g. the localizer's
   // {"features_ms", x}, {"matching_ms", x}, {"ransac_ms", x}, {"refinement_ms", x},
   // {"total_ms", x}. Every result of one directory must name the same columns in the same
@@ -84,6 +94,17 @@ struct EvalSummary {
   // and rotation error < rotation_deg (strict, as the paper's "<2m, 5°").
   std::vector<std::pair<Threshold, double>> accuracy;
   double images_per_s = 0;
+  // The reprojection error over the images that observe points (reprojection_error.h): the
+  // median over those images of each one's median, the mean of each one's mean (+inf when one
+  // failed), and the fraction of all their points in view. NaN when no image observes a point.
+  std::size_t reprojection_images = 0;  // images with observed points
+  std::size_t reprojection_failed = 0;  // of those, failed (no pose, or no point in view)
+  double median_reprojection_px = std::numeric_limits<double>::quiet_NaN();
+  double mean_reprojection_px = std::numeric_limits<double>::quiet_NaN();
+  double points_in_view = std::numeric_limits<double>::quiet_NaN();
+  // Over the localized images (error_directions.h); NaN where undefined.
+  double correlation_right_yaw = std::numeric_limits<double>::quiet_NaN();
+  double correlation_down_pitch = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Euclidean distance of the centres; +inf when !localized.
@@ -121,7 +142,8 @@ const std::vector<std::string>& known_methods();
 const std::vector<std::string>& trained_methods();
 bool is_trained_method(const std::string& method);
 
-// The predictions beside the dataset's labels (in its original frame), in the same order.
+// The predictions beside the dataset's labels (in its original frame), in the same order,
+// with each image's reprojection error over all the points it observes.
 // std::invalid_argument for an image not in the dataset or listed twice.
 std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,
                                                const std::vector<Prediction>& predictions);
@@ -148,7 +170,8 @@ struct EvalRecord {
 };
 EvalRecord read_eval_dir(const std::filesystem::path& eval_dir);
 
-// The exact per_image.csv header before any extra columns.
+// The exact per_image.csv header before any extra columns (version 2; version 1 had the
+// first 18, up to inference_ms).
 const std::vector<std::string>& per_image_columns();
 
 }  // namespace geomloss::evaluation

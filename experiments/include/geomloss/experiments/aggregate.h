@@ -30,9 +30,11 @@ struct Range {
 // The median over seeds of each seed's median errors, with their range; the median over
 // seeds of the accuracy within `threshold` (strictly below both bounds, as the paper's
 // Table 2).
+// The reprojection error (evaluation/reprojection_error.h) likewise, from each seed's median
+// over images; NaN in every field when no image observes a point.
 struct MethodAggregate {
   std::size_t seeds = 0;
-  Range position_m, rotation_deg, accuracy;
+  Range position_m, rotation_deg, accuracy, reprojection_px;
 };
 
 // std::invalid_argument for no evaluations.
@@ -41,11 +43,14 @@ MethodAggregate aggregate(const std::vector<SeedEvaluation>& evals, const evalua
 // The fraction of images strictly within both bounds of the threshold (failed images never).
 double accuracy_below(const std::vector<evaluation::PoseResult>& results, const evaluation::Threshold& t);
 
-enum class ErrorKind { kPosition, kRotation };
+// kReprojection: each image's median reprojection error (images without observed points, the
+// same in both, left out).
+enum class ErrorKind { kPosition, kRotation, kReprojection };
 
 // A against B in one error, seed by seed: A's seeds paired with B's in order (a predictor with
 // one evaluation is paired with every seed of the other), each seed's per-image errors paired
-// by image name. std::invalid_argument when the two evaluated other images.
+// by image name. std::invalid_argument when the two evaluated other images, or for
+// kReprojection when no image has a reprojection error in both.
 SeedComparison compare_methods(const std::vector<SeedEvaluation>& a, const std::vector<SeedEvaluation>& b,
                                ErrorKind error);
 
