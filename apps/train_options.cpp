@@ -82,6 +82,20 @@ void add_train_run_options(CLI::App* cmd, trainers::TrainSettings& s) {
       ->capture_default_str();
   cmd->add_flag("--identity-intrinsics", s.identity_intrinsics,
                 "Reprojection with K = I (the paper's option) instead of the crop's intrinsics");
+  cmd->add_option("--reprojection-clip", s.reprojection_clip,
+                  "Reprojection: a point counts when its projection by the prediction, by the label or by both "
+                  "falls inside --reprojection-bounds (docs/losses.md, \"Which points count\")")
+      ->check(CLI::IsMember({"prediction", "label", "both"}))
+      ->capture_default_str();
+  cmd->add_option("--reprojection-bounds", s.reprojection_bounds,
+                  "Reprojection: the bounds are the crop the network sees, or the whole resized image")
+      ->check(CLI::IsMember({"crop", "image"}))
+      ->capture_default_str();
+  cmd->add_option("--reprojection-mean", s.reprojection_mean,
+                  "Reprojection: each image's loss is the mean over its used points, or their sum over the points "
+                  "its label view shows (visible: a point pushed out of view no longer lowers the loss)")
+      ->check(CLI::IsMember({"used", "visible"}))
+      ->capture_default_str();
   cmd->add_flag("--freeze-batch-norm", s.freeze_batch_norm,
                 "Batch norm uses its running statistics and leaves them unchanged (scale and shift still train): no "
                 "batch statistics, so data-parallel ranks compute exactly the one-process step");

@@ -16,6 +16,10 @@ target_compile_definitions(trainers_posenet_test PRIVATE
 geomloss_add_test(trainers_training_test SOURCES training_test.cpp
                   LIBS geomloss::test_support geomloss::trainers geomloss::synthetic LABELS slow SERIAL)
 
+# The reprojection loss, as the loader feeds it, has its minimum at the labels (free poses, Adam).
+geomloss_add_test(trainers_reprojection_minimiser_test SOURCES reprojection_minimiser_test.cpp
+                  LIBS geomloss::test_support geomloss::trainers geomloss::synthetic LABELS torch)
+
 # `geomloss train` as a user runs it.
 geomloss_add_test(trainers_train_cli_test SOURCES train_cli_test.cpp
                   LIBS geomloss::test_support geomloss::trainers geomloss::synthetic opencv_core opencv_imgcodecs

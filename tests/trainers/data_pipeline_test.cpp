@@ -1,5 +1,6 @@
 // The data pipeline (trainers/image_preparation.h, samples.h, batch_loader.h) against hand-computed resizes, crops and scalings, and
 // the crop intrinsics against where a projected point really lands in the cropped pixels.
+#include <array>
 #include <cmath>
 #include <set>
 
@@ -232,6 +233,79 @@ TEST(Loader, CropIntrinsicsPutTheProjectedPointOnItsPixel) {
       EXPECT_NEAR(bi.image_bounds[k][3].item<double>(), (80 - cy) / fy, 1e-6);
     }
   }
+}
+
+// Which points the reprojection inputs carry (reprojection_points.h), against the label
+// projections computed here from the model's own camera (Image::world_to_camera) and the crop's
+// intrinsics.
+TEST(Loader, ReprojectionPointsClippedByTheLabelAndBoundsOfTheWholeImage) {
+  TempDir tmp("trainers_reprojection_points");
+  testing::write_small_street(tmp.path(), 8, 2);
+  const datasets::Dataset ds = datasets::read_dataset(tmp.path());
+  SampleOptions so;
+  so.with_points = true;
+  so.max_points_per_image = 0;
+  const auto samples = make_samples(ds, "train", so);
+  LoaderOptions lo;
+  lo.batch = 8;
+  lo.resize = 64;  // 96 x 72 -> about 85 x 64
+  lo.crop = 48;
+  lo.seed = 5;
+  const auto with = [&](const std::string& clip, const std::string& bounds) {
+    LoaderOptions o = lo;
+    o.reprojection = reprojection_points(clip, bounds, "used");
+    return BatchLoader(samples, o).get(0);
+  };
+  const Batch all = with("prediction", "crop");       // today's: every visible point, the crop's bounds
+  const Batch label = with("label", "crop");          // the label's view of the crop
+  const Batch both_image = with("both", "image");     // the label's view of the whole resized image
+  std::size_t kept_crop = 0, kept_image = 0, total = 0;
+  for (std::int64_t k = 0; k < 8; ++k) {
+    ASSERT_EQ(all.crops[k], label.crops[k]);  // the same seed draws the same crops
+    const auto [x0, y0] = all.crops[k];
+    const double fx = all.intrinsics[k][0].item<float>(), fy = all.intrinsics[k][1].item<float>();
+    const double cx = all.intrinsics[k][2].item<float>(), cy = all.intrinsics[k][3].item<float>();
+    const sfm::Image& im = ds.scene.images.at(samples[all.indices[k]].image_id);
+    const auto [w, h] = resized_size(samples[all.indices[k]], 64);
+    ASSERT_EQ(h, 64);
+    std::vector<std::array<float, 3>> inside_crop, inside_image;
+    for (std::int64_t i = all.offsets[k].item<std::int64_t>(); i < all.offsets[k + 1].item<std::int64_t>(); ++i) {
+      const auto p = all.points[i];
+      const std::array<float, 3> xyz = {p[0].item<float>(), p[1].item<float>(), p[2].item<float>()};
+      const Eigen::Vector3d pc = im.world_to_camera(Eigen::Vector3d(xyz[0], xyz[1], xyz[2]) + ds.metadata.frame_offset);
+      if (pc.z() <= 0) continue;
+      const double u = fx * pc.x() / pc.z() + cx, v = fy * pc.y() / pc.z() + cy;
+      if (u >= 0 && u <= 48 && v >= 0 && v <= 48) inside_crop.push_back(xyz);
+      if (u >= -x0 && u <= w - x0 && v >= -y0 && v <= h - y0) inside_image.push_back(xyz);
+      ++total;
+    }
+    const auto points_of = [](const Batch& b, std::int64_t k) {
+      std::vector<std::array<float, 3>> out;
+      for (std::int64_t i = b.offsets[k].item<std::int64_t>(); i < b.offsets[k + 1].item<std::int64_t>(); ++i) {
+        out.push_back({b.points[i][0].item<float>(), b.points[i][1].item<float>(), b.points[i][2].item<float>()});
+      }
+      return out;
+    };
+    EXPECT_EQ(points_of(label, k), inside_crop) << "slot " << k;
+    EXPECT_EQ(points_of(both_image, k), inside_image) << "slot " << k;
+    kept_crop += inside_crop.size();
+    kept_image += inside_image.size();
+    // Bounds: none for the prediction when only the label clips; the resized image, in the
+    // crop's pixel coordinates, with bounds "image".
+    for (int side = 0; side < 4; ++side) EXPECT_TRUE(std::isinf(label.image_bounds[k][side].item<double>()));
+    EXPECT_EQ(both_image.image_bounds[k][0].item<double>(), -x0);
+    EXPECT_EQ(both_image.image_bounds[k][1].item<double>(), w - x0);
+    EXPECT_EQ(both_image.image_bounds[k][2].item<double>(), -y0);
+    EXPECT_EQ(both_image.image_bounds[k][3].item<double>(), 64 - y0);
+  }
+  // The crop drops points the whole image keeps; the whole image keeps every one (the points are
+  // the image's own observations, so the label projects them inside it).
+  EXPECT_LT(kept_crop, kept_image);
+  EXPECT_EQ(kept_image, total);
+  EXPECT_GT(kept_crop, 0u);
+  EXPECT_THROW(reprojection_points("predicted", "crop", "used"), std::invalid_argument);
+  EXPECT_THROW(reprojection_points("label", "resized", "used"), std::invalid_argument);
+  EXPECT_THROW(reprojection_points("label", "crop", "all"), std::invalid_argument);
 }
 
 TEST(Loader, LabelsAreCentredAndOnTheUpperHemisphere) {

@@ -352,6 +352,34 @@ TEST_F(Training, AnotherDatasetIsRefusedUnlessAllowed) {
   EXPECT_NE(stored.dataset_fingerprint, read_run_settings(sigma_run()).dataset_fingerprint);
 }
 
+// The log of a stage: n lines whose loss and L_x go linearly from the first to the last value.
+std::vector<nlohmann::json> straight_log(int n, double loss0, double loss1, double x0, double x1) {
+  std::vector<nlohmann::json> log;
+  for (int i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / (n - 1);
+    log.push_back({{"iteration", 10 * (i + 1)}, {"loss", loss0 + t * (loss1 - loss0)},
+                   {"loss_x", x0 + t * (x1 - x0)}, {"points_used", 0.5}});
+  }
+  return log;
+}
+
+TEST(TrainersConvergence, AFineTuneThatRaisedThePositionResidualIsNotFinished) {
+  // 20 lines: the first and last tenths are 2 lines each. The room run: the pixel loss
+  // 16.9 -> 11.6 while L_x 0.46 -> 0.52.
+  const std::string worse = convergence_problem(straight_log(20, 16.9, 11.6, 0.46, 0.52), true, true);
+  EXPECT_THAT(worse, ::testing::HasSubstr("the fine-tune made the position residual worse")) << worse;
+  EXPECT_THAT(worse, ::testing::HasSubstr("0.46")) << worse;  // 0.46 + 0.5 * 0.06 / 19 rounds to 0.4616
+  // L_x held or fell: finished.
+  EXPECT_EQ(convergence_problem(straight_log(20, 16.9, 11.6, 0.46, 0.40), true, true), "");
+  EXPECT_EQ(convergence_problem(straight_log(20, 16.9, 11.6, 0.46, 0.46), true, true), "");
+  // A sigma fine-tune is not judged by L_x alone (its loss weighs both terms).
+  EXPECT_EQ(convergence_problem(straight_log(20, 1.0, 0.9, 0.46, 0.52), true, false), "");
+  // From scratch the rule stays: L_x must fall by 10 %.
+  EXPECT_THAT(convergence_problem(straight_log(20, 16.9, 11.6, 0.46, 0.43), false, true),
+              ::testing::HasSubstr("the position residual did not"));
+  EXPECT_EQ(convergence_problem(straight_log(20, 16.9, 11.6, 0.46, 0.40), false, true), "");
+}
+
 TEST_F(Training, BadSettingsAreRejected) {
   TrainSettings s = settings("bad", LossKind::kBeta, 0);
   EXPECT_THROW(train(s), std::invalid_argument);  // neither iterations nor epochs
@@ -362,6 +390,12 @@ TEST_F(Training, BadSettingsAreRejected) {
   s.two_step = true;
   EXPECT_THROW(train(s), std::invalid_argument);  // two-step needs --loss reprojection
   s.two_step = false;
+  s.reprojection_clip = "predicted";
+  EXPECT_THROW(train(s), std::invalid_argument);  // prediction, label or both
+  s.reprojection_clip = "label";
+  s.reprojection_mean = "mean";
+  EXPECT_THROW(train(s), std::invalid_argument);  // used or visible
+  s.reprojection_mean = "used";
   s.device = "cuda";
   if (!torch::cuda::is_available()) {
     try {

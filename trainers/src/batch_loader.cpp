@@ -97,24 +97,47 @@ Batch assemble(const std::vector<PoseSample>& samples, std::vector<std::size_t> 
     for (int d = 0; d < 3; ++d) x[k][d] = static_cast<float>(s.centre[d]);
     for (int d = 0; d < 4; ++d) q[k][d] = static_cast<float>(s.q[d]);
     if (with_points) {
-      for (const auto& p : s.points) points.insert(points.end(), {p.x(), p.y(), p.z()});
-      offsets.push_back(static_cast<std::int64_t>(points.size() / 3));
       // The crop's intrinsics: f scales with the resize, c shifts by the crop corner.
       const sfm::PinholeIntrinsics& k_full = s.intrinsics;
       const int full_w = static_cast<int>(k_full.width), full_h = static_cast<int>(k_full.height);
       if (full_w <= 0 || full_h <= 0) throw std::runtime_error(s.name + ": camera has no image size");
       const CropGeometry g = crop_geometry(full_w, full_h, options.resize, crop, x0, y0);
       const geomloss::PinholeIntrinsics kc = crop_intrinsics(k_full, g).pinhole();
+      // The rectangle a projection must fall in, in the crop's pixels: the crop, or the whole
+      // resized image around it.
+      const ReprojectionPoints& rule = options.reprojection;
+      const ImageBounds pixels = rule.whole_image ? ImageBounds{-static_cast<double>(x0), static_cast<double>(image->width - x0),
+                                                                -static_cast<double>(y0), static_cast<double>(image->height - y0)}
+                                                  : ImageBounds::pixels(crop, crop);
+      if (rule.by_label) {
+        // Only the points the label's view of that rectangle shows.
+        const double centre[3] = {s.centre[0], s.centre[1], s.centre[2]};
+        const double q_label[4] = {s.q[0], s.q[1], s.q[2], s.q[3]};
+        const WorldToCamera<double> label = world_to_camera(centre, q_label);
+        for (const auto& p : s.points) {
+          const double xyz[3] = {p.x(), p.y(), p.z()};
+          double uv[2];
+          if (project_point(label, kc, xyz, 1e-6, uv) && within_bounds(uv[0], uv[1], pixels, 0)) {
+            points.insert(points.end(), {p.x(), p.y(), p.z()});
+          }
+        }
+      } else {
+        for (const auto& p : s.points) points.insert(points.end(), {p.x(), p.y(), p.z()});
+      }
+      offsets.push_back(static_cast<std::int64_t>(points.size() / 3));
+      const ImageBounds clip = !rule.by_prediction ? ImageBounds{}
+                               : options.identity_intrinsics
+                                   // K = I: the same rectangle in the normalised coordinates of the real camera.
+                                   ? ImageBounds{(pixels.u_min - kc.cx) / kc.fx, (pixels.u_max - kc.cx) / kc.fx,
+                                                 (pixels.v_min - kc.cy) / kc.fy, (pixels.v_max - kc.cy) / kc.fy}
+                                   : pixels;
       if (options.identity_intrinsics) {
-        // K = I, clipped at the crop's border in the normalised coordinates of its real camera.
-        const ImageBounds nb = ImageBounds::normalised(kc, crop, crop);
         intrinsics.insert(intrinsics.end(), {1.f, 1.f, 0.f, 0.f});
-        bounds.insert(bounds.end(), {nb.u_min, nb.u_max, nb.v_min, nb.v_max});
       } else {
         intrinsics.insert(intrinsics.end(), {static_cast<float>(kc.fx), static_cast<float>(kc.fy),
                                              static_cast<float>(kc.cx), static_cast<float>(kc.cy)});
-        bounds.insert(bounds.end(), {0.0, static_cast<double>(crop), 0.0, static_cast<double>(crop)});
       }
+      bounds.insert(bounds.end(), {clip.u_min, clip.u_max, clip.v_min, clip.v_max});
     }
   }
   if (with_points) {

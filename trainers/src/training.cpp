@@ -97,6 +97,9 @@ nlohmann::json TrainSettings::to_json() const {
           {"points_per_image", points_per_image},
           {"identity_intrinsics", identity_intrinsics},
           {"margin", margin},
+          {"reprojection_clip", reprojection_clip},
+          {"reprojection_bounds", reprojection_bounds},
+          {"reprojection_mean", reprojection_mean},
           {"freeze_batch_norm", freeze_batch_norm},
           {"log_every", log_every},
           {"checkpoint_every", checkpoint_every},
@@ -140,6 +143,9 @@ TrainSettings TrainSettings::from_json(const nlohmann::json& j) {
   s.points_per_image = j.value("points_per_image", s.points_per_image);
   s.identity_intrinsics = j.value("identity_intrinsics", s.identity_intrinsics);
   s.margin = j.value("margin", s.margin);
+  s.reprojection_clip = j.value("reprojection_clip", s.reprojection_clip);
+  s.reprojection_bounds = j.value("reprojection_bounds", s.reprojection_bounds);
+  s.reprojection_mean = j.value("reprojection_mean", s.reprojection_mean);
   s.freeze_batch_norm = j.value("freeze_batch_norm", s.freeze_batch_norm);
   s.log_every = j.value("log_every", s.log_every);
   s.checkpoint_every = j.value("checkpoint_every", s.checkpoint_every);
@@ -201,6 +207,7 @@ void validate(const TrainSettings& s) {
   if (s.device != "cpu" && s.device.rfind("cuda", 0) != 0) fail("--device must be cpu or cuda[:N]");
   parse_backbone(s.backbone);
   geomloss::Norm::parse(s.norm);
+  reprojection_points(s.reprojection_clip, s.reprojection_bounds, s.reprojection_mean);
 }
 
 torch::Device pick_device(const std::string& name) {
@@ -242,10 +249,19 @@ LocalLoss local_loss(LossKind loss, const TrainSettings& s, const PoseOutput& ou
     case LossKind::kReprojection: {
       auto [per_image, count] = torch_ops::reprojection_loss(
           x, q, b.x, b.q, b.points, b.offsets, b.intrinsics, b.image_bounds, s.norm, s.margin);
-      // The mean over images that use at least one point: images whose points all left the
-      // view give 0 and must not dilute the others.
-      r.numerator = per_image.sum();
-      r.count = (count > 0).sum().item<double>();
+      if (reprojection_points(s.reprojection_clip, s.reprojection_bounds, s.reprojection_mean).over_visible) {
+        // Each image's sum over its used points divided by the points the batch holds for it,
+        // averaged over the images that hold any: a point that leaves the predicted view stops
+        // adding its error but still counts in the divisor.
+        const auto held = (b.offsets.slice(0, 1) - b.offsets.slice(0, 0, -1)).to(per_image.scalar_type());
+        r.numerator = (per_image * count.to(per_image.scalar_type()) / held.clamp_min(1)).sum();
+        r.count = (held > 0).sum().item<double>();
+      } else {
+        // The mean over images that use at least one point: images whose points all left the
+        // view give 0 and must not dilute the others.
+        r.numerator = per_image.sum();
+        r.count = (count > 0).sum().item<double>();
+      }
       r.points_used = count.sum().item<double>();
       r.points_total = static_cast<double>(b.points.size(0));
       break;
@@ -325,12 +341,15 @@ struct Window {
   }
 };
 
+}  // namespace
+
 // Whether a stage trained: a reprojection stage still uses a fair share of the points (a
 // network can "lower" the reprojection loss by looking away from the scene), and, when there
 // are enough log lines to tell (6), its logged loss fell (from scratch: by 10 %). From scratch,
 // a reprojection stage must also bring the position residual down by 10 %: its loss can fall
 // while the pose does not (turning toward the points' centroid lowers the pixel error first),
-// and a pose is what it is trained for.
+// and a pose is what it is trained for. A reprojection fine-tune (from_init) must not leave the
+// position residual higher than it found it: that too is not a finished fine-tune.
 std::string convergence_problem(const std::vector<nlohmann::json>& log, bool from_init, bool reprojection) {
   if (log.empty()) return "";
   const std::size_t w = std::max<std::size_t>(1, log.size() / 10);
@@ -355,15 +374,20 @@ std::string convergence_problem(const std::vector<nlohmann::json>& log, bool fro
     why << "the loss did not fall (mean of the first logged tenth " << first << ", of the last " << last << ")";
     return why.str();
   }
-  if (reprojection && !from_init && log.front().contains("loss_x")) {
+  if (reprojection && log.front().contains("loss_x")) {
     const double x_first = mean(0, "loss_x"), x_last = mean(tail, "loss_x");
-    if (!(x_last < 0.9 * x_first)) {
+    if (!from_init && !(x_last < 0.9 * x_first)) {
       why << "the loss fell but the position residual did not (mean L_x of the first logged tenth " << x_first
+          << ", of the last " << x_last << ")";
+    } else if (from_init && x_last > x_first) {
+      why << "the fine-tune made the position residual worse (mean L_x of the first logged tenth " << x_first
           << ", of the last " << x_last << ")";
     }
   }
   return why.str();
 }
+
+namespace {
 
 // The settings a run trains with: the given ones for a new run; for a resume, the stored
 // ones with the new budget, threads, workers and device.
@@ -634,6 +658,8 @@ class TrainingRun {
     lo.workers = settings_.workers;
     lo.cache_mib = settings_.cache_mib;
     lo.identity_intrinsics = settings_.identity_intrinsics;
+    lo.reprojection = reprojection_points(settings_.reprojection_clip, settings_.reprojection_bounds,
+                                          settings_.reprojection_mean);
     loader_ = std::make_unique<BatchLoader>(std::move(samples), lo);
     per_epoch_ = loader_->batches_per_epoch();
     const std::int64_t first = settings_.iterations > 0

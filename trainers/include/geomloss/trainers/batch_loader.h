@@ -14,6 +14,7 @@
 
 #include <torch/types.h>
 
+#include "geomloss/trainers/reprojection_points.h"
 #include "geomloss/trainers/samples.h"
 
 namespace geomloss::trainers {
@@ -34,6 +35,11 @@ struct LoaderOptions {
   // each time they are used).
   std::size_t cache_mib = 2048;
   bool identity_intrinsics = false;  // the paper's K = I option for the reprojection loss
+  // Which points go into the batch and which bounds it carries (reprojection_points.h): with
+  // by_label, points whose label projection leaves the bounds (or lies behind the label camera)
+  // are left out of `points`; without by_prediction, image_bounds are infinite (the op then
+  // tests the depth only).
+  ReprojectionPoints reprojection;
   // Data-parallel training: `batch` is the global batch and this process builds only shard
   // `shard` of `shards` of its slots (batch_shard). Crops stay keyed by the global slot, so the
   // shards of all ranks together are exactly the global batch.
@@ -59,9 +65,11 @@ struct Batch {
   // Reprojection inputs in the layout of geomloss::torch_ops::reprojection_loss (defined only
   // when the samples were made with points, PoseSample::with_points; P may be 0): points
   // [P, 3], offsets [B + 1] int64, intrinsics [B, 4] (fx, fy, cx, cy of the crop, or 1, 1, 0, 0
-  // with identity_intrinsics), image_bounds [B, 4] (the crop, 0 w 0 h in pixels; with
-  // identity_intrinsics the same crop in normalised coordinates of its real camera,
-  // -cx/fx (w - cx)/fx -cy/fy (h - cy)/fy, so K = I clips at the image border as the paper does).
+  // with identity_intrinsics), image_bounds [B, 4] (the crop, 0 w 0 h in pixels, or with
+  // LoaderOptions::reprojection.whole_image the resized image in the crop's pixel coordinates,
+  // -x0 (W - x0) -y0 (H - y0); with identity_intrinsics the same rectangle in normalised
+  // coordinates of its real camera, (u - cx)/fx and (v - cy)/fy, so K = I clips at the same
+  // border as the pixels do; +-inf on every side when the prediction is not clipped).
   torch::Tensor points, offsets, intrinsics, image_bounds;
   // Where each image's crop lies: its top-left corner (x0, y0) in the resized image.
   std::vector<std::pair<int, int>> crops;

@@ -13,7 +13,7 @@ inline const std::vector<std::string>& train_option_names() {
       "data", "out", "loss", "beta", "norm", "init", "two-step", "finetune-iterations", "backbone", "pretrained",
       "batch", "lr", "s-lr", "lr-drop", "iterations", "epochs", "until-converged", "patience", "min-improvement",
       "resize", "crop", "color-jitter", "threads", "workers", "device", "seed", "points-per-image",
-      "identity-intrinsics", "freeze-batch-norm", "log-every", "checkpoint-every", "cache-mib", "dist-url", "rank",
+      "identity-intrinsics", "reprojection-clip", "reprojection-bounds", "reprojection-mean", "freeze-batch-norm", "log-every", "checkpoint-every", "cache-mib", "dist-url", "rank",
       "world-size", "dist-backend", "dist-timeout", "resume", "allow-other-dataset", "quiet"};
   return names;
 }

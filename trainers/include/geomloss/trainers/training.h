@@ -63,6 +63,15 @@ struct TrainSettings {
   std::size_t points_per_image = 512;      // reprojection: visible points kept per image
   bool identity_intrinsics = false;        // reprojection with the paper's K = I
   double margin = 0;               // reprojection: pixels beyond the image border still used
+  // Which of an image's points the reprojection loss uses (docs/losses.md, "Which points
+  // count"): a point counts when its projection by the prediction ("prediction"), by the label
+  // ("label") or by both ("both") falls inside the bounds: the crop the network sees ("crop")
+  // or the whole resized image ("image"); the per-image loss is the mean over the used points
+  // ("used") or their sum over the points the label's view shows ("visible"), so that pushing a
+  // badly fitted point out of view does not lower it.
+  std::string reprojection_clip = "prediction";
+  std::string reprojection_bounds = "crop";
+  std::string reprojection_mean = "used";
   // Batch norm layers use their running statistics and leave them as they are (their scale
   // and shift still train): the network then has no batch statistics, so data-parallel ranks
   // compute exactly the single-process step.
@@ -93,6 +102,13 @@ std::string status_name(RunStatus status);
 RunStatus parse_status(const std::string& name);
 // True for a run whose network can be compared: it finished and converged.
 inline bool converged(RunStatus status) { return status == RunStatus::kFinished; }
+
+// Why a stage's log (its log.jsonl objects, in order) does not show a trained stage; empty when
+// it does. Means over the first and the last tenth of the lines: the loss must fall (by 10 % from
+// scratch); a reprojection stage must end with at least 5 % of its points in view, from scratch
+// bring L_x down by 10 %, and as a fine-tune (from_init) not raise L_x. Fewer than 6 lines: only
+// the points are checked.
+std::string convergence_problem(const std::vector<nlohmann::json>& log, bool from_init, bool reprojection);
 
 // One progress report (for the progress line).
 struct TrainProgress {
