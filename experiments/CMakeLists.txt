@@ -6,7 +6,7 @@
 #   geomloss::experiments_runs  evaluating trained runs (LibTorch, through trainers/)
 
 # The shipped plans, compiled in (plan.h shipped_plan).
-set(GEOMLOSS_PLAN_NAMES demo demo-quick demo-extended paper-table2)
+set(GEOMLOSS_PLAN_NAMES demo demo-quick demo-extended paper-table2 reprojection-study)
 set(GEOMLOSS_PLAN_ENTRIES)
 set(GEOMLOSS_PLAN_FILES)
 foreach(name ${GEOMLOSS_PLAN_NAMES})

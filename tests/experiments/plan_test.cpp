@@ -121,7 +121,8 @@ TEST(experiments_plan, ComparedTrainingsNeedEqualBudgets) {
 }
 
 TEST(experiments_plan, ShippedPlansParse) {
-  ASSERT_EQ(shipped_plan_names(), (std::vector<std::string>{"demo", "demo-quick", "demo-extended", "paper-table2"}));
+  ASSERT_EQ(shipped_plan_names(), (std::vector<std::string>{"demo", "demo-quick", "demo-extended", "paper-table2",
+                                                              "reprojection-study"}));
   for (const std::string& name : shipped_plan_names()) {
     const Plan p = parse_plan(json::parse(*shipped_plan(name)), name);
     EXPECT_FALSE(p.methods.empty()) << name;

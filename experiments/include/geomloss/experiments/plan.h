@@ -108,7 +108,7 @@ Plan parse_plan(const nlohmann::json& plan, const std::string& path);
 Plan read_plan(const std::filesystem::path& path);
 
 // The shipped plans, compiled in from experiments/plans/*.json: "demo", "demo-quick",
-// "demo-extended" and "paper-table2". std::nullopt for another name.
+// "demo-extended", "paper-table2" and "reprojection-study". std::nullopt for another name.
 std::optional<std::string> shipped_plan(const std::string& name);
 std::vector<std::string> shipped_plan_names();
 
