@@ -14,6 +14,7 @@
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/experiments/reference_predictors.h"
 #include "geomloss/experiments/run_evaluation.h"
+#include "geomloss/trainers/reprojection_at_poses.h"
 #include "progress.h"
 
 namespace geomloss::apps {
@@ -25,6 +26,7 @@ namespace ex = geomloss::experiments;
 struct EvalOptions {
   std::string data, run, out, split = "test", device = "cpu", scene;
   std::string predictions, method, label;
+  std::string reprojection_loss_of;
   int batch = 1;
   int threads = 0;
   bool quiet = false;
@@ -105,12 +107,34 @@ void run_eval(const EvalOptions& o) {
   ex::RunEvaluation r = ex::evaluate_run(o.run, dataset, scene, options);
   if (!o.label.empty()) r.info.method_label = o.label;
   if (bar) bar->finish();
+  std::string loss_line;
+  if (!o.reprojection_loss_of.empty()) {
+    // The training loss as that run feeds it, at these predictions (on centre crops).
+    const trainers::TrainSettings fed = trainers::read_run_settings(o.reprojection_loss_of);
+    std::vector<trainers::Prediction> poses;
+    for (const ev::Prediction& p : r.predictions) {
+      trainers::Prediction t;
+      t.name = p.image;
+      t.centre = p.centre - dataset.metadata.frame_offset;  // the label frame the trainer uses
+      t.q = p.q;
+      poses.push_back(std::move(t));
+    }
+    const trainers::ReprojectionAtPoses at = trainers::reprojection_loss_at_poses(fed, dataset, o.split, poses);
+    r.info.settings["reprojection_loss_of"] = {{"run", std::filesystem::absolute(o.reprojection_loss_of).string()},
+                                               {"loss", at.loss},
+                                               {"points_used", at.points_used},
+                                               {"images", at.images}};
+    loss_line = fmt::format("  reprojection loss as {} feeds it (centre crops, {} norm): {:.6g}, {:.1f} % of the "
+                            "points used, over {} images\n",
+                            o.reprojection_loss_of, fed.norm, at.loss, 100 * at.points_used, at.images);
+  }
   ev::write_eval_dir(o.out, dataset, r.predictions, r.info, r.images_per_s);
 
   const ev::EvalSummary s = ev::summarize(ev::results_against_labels(dataset, r.predictions));
   std::cout << fmt::format("eval: {} ({}), {} {} images of {}\n", r.info.method_label,
                            r.info.converged ? r.run_status : "not converged", s.count, o.split, scene);
   print_errors(s);
+  std::cout << loss_line;
   const std::size_t n = r.predictions.size();
   std::cout << fmt::format("  {:.2f} ms per image (batch {}, {}), {:.0f} images/s\n", n == 0 ? 0.0 : r.total_ms / n,
                            o.batch, o.device, r.images_per_s);
@@ -149,6 +173,12 @@ void add_eval_command(CLI::App& app) {
   cmd->add_flag("--allow-other-dataset", o->allow_other_dataset,
                 "Evaluate a run trained on a dataset with another fingerprint (other images, labels or split); "
                 "refused otherwise");
+  cmd->add_option("--reprojection-loss-of", o->reprojection_loss_of,
+                  "With --run: also the reprojection training loss exactly as this run directory's settings feed "
+                  "it (crop, points, clipping, mean, norm), at the evaluated predictions on centre crops, in "
+                  "summary.json's settings (docs/training.md)")
+      ->check(CLI::ExistingDirectory)
+      ->needs(run);
   cmd->add_flag("--quiet", o->quiet, "No progress line");
   cmd->callback([o] { run_eval(*o); });
 }

@@ -12,6 +12,7 @@ geomloss_add_library(trainers STATIC
     src/run_files.cpp
     src/training.cpp
     src/prediction.cpp
+    src/reprojection_at_poses.cpp
     src/export.cpp
     src/memory.cpp
     src/pretraining.cpp

@@ -15,6 +15,7 @@
 #include "geomloss/quaternion.h"
 #include "geomloss/torch/ops.h"
 #include "geomloss/trainers/batch_loader.h"
+#include "geomloss/trainers/reprojection_at_poses.h"
 #include "trainer_test_support.h"
 
 namespace geomloss::trainers {
@@ -103,13 +104,9 @@ TEST_P(ReprojectionMinimiser, FreePosesReturnToTheirLabels) {
     auto [per_image, count] = torch_ops::reprojection_loss(
         xb, qb, b.x.to(torch::kFloat64), b.q.to(torch::kFloat64), b.points.to(torch::kFloat64), b.offsets,
         b.intrinsics.to(torch::kFloat64), b.image_bounds, c.norm, 0.0);
-    torch::Tensor loss;
-    if (lo.reprojection.over_visible) {  // as the trainer: sum over used / points held
-      const auto held = (b.offsets.slice(0, 1) - b.offsets.slice(0, 0, -1)).to(torch::kFloat64);
-      loss = (per_image * count.to(torch::kFloat64) / held.clamp_min(1)).sum() / std::max<double>(1, (held > 0).sum().item<double>());
-    } else {
-      loss = per_image.sum() / std::max<double>(1, (count > 0).sum().item<double>());
-    }
+    // Averaged as a training step is (reprojection_at_poses.h).
+    const ReprojectionTerms terms = reprojection_terms(per_image, count, b.offsets, lo.reprojection.over_visible);
+    const torch::Tensor loss = terms.numerator / std::max(1.0, terms.images);
     ox.zero_grad();
     oq.zero_grad();
     loss.backward();

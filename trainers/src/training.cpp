@@ -26,6 +26,7 @@
 #include "geomloss/trainers/image_preparation.h"
 #include "geomloss/trainers/memory.h"
 #include "geomloss/trainers/posenet.h"
+#include "geomloss/trainers/reprojection_at_poses.h"
 #include "geomloss/util/hashing.h"
 #include "run_files.h"
 
@@ -249,19 +250,11 @@ LocalLoss local_loss(LossKind loss, const TrainSettings& s, const PoseOutput& ou
     case LossKind::kReprojection: {
       auto [per_image, count] = torch_ops::reprojection_loss(
           x, q, b.x, b.q, b.points, b.offsets, b.intrinsics, b.image_bounds, s.norm, s.margin);
-      if (reprojection_points(s.reprojection_clip, s.reprojection_bounds, s.reprojection_mean).over_visible) {
-        // Each image's sum over its used points divided by the points the batch holds for it,
-        // averaged over the images that hold any: a point that leaves the predicted view stops
-        // adding its error but still counts in the divisor.
-        const auto held = (b.offsets.slice(0, 1) - b.offsets.slice(0, 0, -1)).to(per_image.scalar_type());
-        r.numerator = (per_image * count.to(per_image.scalar_type()) / held.clamp_min(1)).sum();
-        r.count = (held > 0).sum().item<double>();
-      } else {
-        // The mean over images that use at least one point: images whose points all left the
-        // view give 0 and must not dilute the others.
-        r.numerator = per_image.sum();
-        r.count = (count > 0).sum().item<double>();
-      }
+      const ReprojectionTerms t = reprojection_terms(
+          per_image, count, b.offsets,
+          reprojection_points(s.reprojection_clip, s.reprojection_bounds, s.reprojection_mean).over_visible);
+      r.numerator = t.numerator;
+      r.count = t.images;
       r.points_used = count.sum().item<double>();
       r.points_total = static_cast<double>(b.points.size(0));
       break;
