@@ -114,8 +114,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--out", s.out, "Run directory to write (log.jsonl, checkpoints/, summary.json)")->required();
   cmd->add_option("--loss", o->loss,
                   "beta: L_x + beta L_q; sigma: learned weighting L_x e^-s_x + s_x + L_q e^-s_q + s_q; "
-                  "reprojection: mean reprojection error of the visible scene points")
-      ->check(CLI::IsMember({"beta", "sigma", "reprojection"}))
+                  "reprojection: mean reprojection error of the visible scene points; weighted-reprojection: "
+                  "L_g e^-s_g + s_g + the sigma terms, all three weights learned (Kendall, Gal & Cipolla 2018)")
+      ->check(CLI::IsMember({"beta", "sigma", "reprojection", "weighted-reprojection"}))
       ->capture_default_str();
   cmd->add_option("--beta", s.beta, "Weight of L_q in the beta loss (paper: 120-750 indoor, 250-2000 outdoor)")
       ->capture_default_str();

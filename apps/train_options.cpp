@@ -77,6 +77,9 @@ void add_train_run_options(CLI::App* cmd, trainers::TrainSettings& s) {
   cmd->add_option("--device", s.device, "cpu, or cuda[:N] with a CUDA build of LibTorch")->capture_default_str();
   cmd->add_option("--seed", s.seed, "Seed of the initial weights, the batch order and the crops")
       ->capture_default_str();
+  cmd->add_option("--s-g-init", s.s_g_init,
+                  "weighted-reprojection: the initial log variance s_g of the reprojection term (default: the log "
+                  "of the first batch's L_g, where L_g e^-s_g + s_g is smallest)");
   cmd->add_option("--points-per-image", s.points_per_image,
                   "Reprojection: visible points kept per image (deterministic subsample; 0: all)")
       ->capture_default_str();

@@ -27,12 +27,14 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 const std::vector<std::string>& known_methods() {
   static const std::vector<std::string> methods = {
-      "beta", "sigma", "reprojection", "sigma+reprojection", "baseline", "mean-pose", "retrieval"};
+      "beta", "sigma", "reprojection", "sigma+reprojection", "weighted-reprojection", "baseline", "mean-pose",
+      "retrieval"};
   return methods;
 }
 
 const std::vector<std::string>& trained_methods() {
-  static const std::vector<std::string> methods = {"beta", "sigma", "reprojection", "sigma+reprojection"};
+  static const std::vector<std::string> methods = {"beta", "sigma", "reprojection", "sigma+reprojection",
+                                                   "weighted-reprojection"};
   return methods;
 }
 

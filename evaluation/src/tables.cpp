@@ -62,6 +62,10 @@ RowLabel loss_row_label(const TableRun& run) {
   if (run.method == "reprojection") {
     return {"reprojection from scratch", "reprojection from scratch", "reprojection from scratch"};
   }
+  if (run.method == "weighted-reprojection") {
+    return {"learned weighting of reprojection, x and q", "learned weighting of reprojection, $x$ and $q$",
+            "learned weighting of reprojection, x and q"};
+  }
   return {"σ then reprojection", "$\\sigma$ then reprojection", "sigma then reprojection"};
 }
 
@@ -77,6 +81,7 @@ const std::vector<MethodColumn>& method_columns() {
       {"sigma", "learned σ", "learned $\\sigma$"},
       {"reprojection", "reprojection", "reprojection"},
       {"sigma+reprojection", "σ then reprojection", "$\\sigma$ then reprojection"},
+      {"weighted-reprojection", "learned weighting of reprojection", "learned weighting of reprojection"},
       {"mean-pose", "mean pose", "mean pose"},
       {"baseline", "baseline (structure-based)", "baseline (structure-based)"},
   };

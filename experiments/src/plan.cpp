@@ -138,8 +138,10 @@ std::string method_label(const PlanMethod& m, const Plan& plan) {
     case MethodKind::kTrain: break;
   }
   const std::string beta = option_value(plan.train_options(m), "beta");
-  std::string label = m.loss == "beta" ? "beta = " + (beta.empty() ? std::string("500") : beta)
-                      : m.loss == "sigma" ? "learned sigma" : "reprojection";
+  std::string label = m.loss == "beta"    ? "beta = " + (beta.empty() ? std::string("500") : beta)
+                      : m.loss == "sigma" ? "learned sigma"
+                      : m.loss == "weighted-reprojection" ? "learned weighting of reprojection, position and rotation"
+                                                          : "reprojection";
   if (!m.init.empty()) label = plan.method(m.init).label + ", then " + label;
   else if (m.loss == "reprojection") label += " from scratch";
   if (!m.pretrained.empty()) label += " (pretrained)";
@@ -298,8 +300,8 @@ Plan parse_plan(const json& j, const std::string& path) {
     else r.fail(f + ".kind", "'" + kind + "' is not train, mean-pose, retrieval or baseline");
     if (pm.kind == MethodKind::kTrain) {
       pm.loss = r.string_at(m, f, "loss");
-      if (pm.loss != "beta" && pm.loss != "sigma" && pm.loss != "reprojection") {
-        r.fail(f + ".loss", "'" + pm.loss + "' is not beta, sigma or reprojection");
+      if (pm.loss != "beta" && pm.loss != "sigma" && pm.loss != "reprojection" && pm.loss != "weighted-reprojection") {
+        r.fail(f + ".loss", "'" + pm.loss + "' is not beta, sigma, reprojection or weighted-reprojection");
       }
       pm.init = r.optional_string(m, f, "init");
       if (!pm.init.empty()) {

@@ -15,6 +15,8 @@ MethodLabel method_of(const tr::TrainSettings& s) {
   switch (s.loss) {
     case tr::LossKind::kBeta: return {"beta", fmt::format("beta = {:g}", s.beta)};
     case tr::LossKind::kSigma: return {"sigma", "learned sigma weighting"};
+    case tr::LossKind::kWeightedReprojection:
+      return {"weighted-reprojection", "learned weighting of reprojection, position and rotation"};
     case tr::LossKind::kReprojection: break;
   }
   if (s.two_step) return {"sigma+reprojection", "sigma, then reprojection"};

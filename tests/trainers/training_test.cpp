@@ -122,12 +122,60 @@ TEST_F(Training, ReprojectionFineTuningFromSigmaFalls) {
   s.init = sigma_run().string();
   s.lr = 1e-4;
   const TrainResult r = train(s);
-  EXPECT_EQ(r.status, RunStatus::kFinished) << (r.stages.empty() ? "" : r.stages[0].message);
   const auto log = read_log(s.out);
   ASSERT_EQ(log.size(), 20u);
   EXPECT_TRUE(log.back().contains("loss_reprojection"));
   EXPECT_LT(mean_loss(log, 17, 20), 0.85 * mean_loss(log, 0, 3));
   EXPECT_GT(log.back()["points_used"].get<double>(), 0.2);
+  // Its pixel loss falls; whether it finished depends on L_x over the first and last tenths of
+  // the log (2 lines each), recomputed here: on this small street it rises (issue 23), and the
+  // run says so.
+  ASSERT_FALSE(r.stages.empty());
+  const bool position_rose = mean_loss(log, 18, 20, "loss_x") > mean_loss(log, 0, 2, "loss_x");
+  if (position_rose) {
+    EXPECT_EQ(r.status, RunStatus::kNotConverged);
+    EXPECT_THAT(r.stages[0].message, ::testing::HasSubstr("made the position residual worse"));
+  } else {
+    EXPECT_EQ(r.status, RunStatus::kFinished) << r.stages[0].message;
+  }
+}
+
+// The learned weighting of all three terms: s_g starts at the log of the first batch's L_g
+// (where L_g e^-s_g + s_g is smallest), is logged and learned, and a resume carries it on.
+TEST_F(Training, WeightedReprojectionLearnsItsThirdWeight) {
+  TrainSettings s = settings("weighted", LossKind::kWeightedReprojection, 40);
+  s.init = sigma_run().string();
+  s.lr = 1e-4;
+  s.s_lr = 0.05;
+  s.log_every = 1;
+  std::string started;
+  TrainHooks hooks;
+  hooks.message = [&](const std::string& m) {
+    if (m.rfind("s_g starts at ", 0) == 0) started = m;
+  };
+  hooks.stop_after = 20;
+  train(s, false, hooks);
+  ASSERT_FALSE(started.empty());
+  const double s_g0 = std::stod(started.substr(std::string("s_g starts at ").size()));
+  auto log = read_log(s.out);
+  ASSERT_EQ(log.size(), 20u);
+  // The first step's L_g is the first line's (a one-step window): s_g0 = log L_g, to the
+  // 6 digits the note prints.
+  EXPECT_NEAR(s_g0, std::log(log[0]["loss_reprojection"].get<double>()), 1e-5);
+  ASSERT_TRUE(log[0].contains("s_g") && log[0].contains("s_x") && log[0].contains("points_used"));
+  // Adam at --s-lr 0.05 moves s_g by about 0.05 a step.
+  EXPECT_GT(std::abs(log[19]["s_g"].get<double>() - s_g0), 0.2);
+  // Resumed from the checkpoint of iteration 20: s_g goes on from there, not from a new start.
+  const double s_g20 = log[19]["s_g"].get<double>();
+  started.clear();
+  hooks.stop_after = 0;
+  const TrainResult r = train(s, true, hooks);
+  EXPECT_TRUE(started.empty()) << started;
+  log = read_log(s.out);
+  ASSERT_EQ(log.size(), 40u);
+  EXPECT_LT(std::abs(log[20]["s_g"].get<double>() - s_g20), 0.1);
+  ASSERT_FALSE(r.stages.empty());
+  EXPECT_EQ(r.stages[0].loss, "weighted-reprojection");
 }
 
 TEST_F(Training, ReprojectionFromScratchIsRecordedAsNotConverged) {
@@ -162,13 +210,13 @@ TEST_F(Training, TwoStepRecordsBothStages) {
 // N steps, a stop (as a kill after the checkpoint), a resume to 2N: the same weights as 2N
 // uninterrupted steps, with one thread so the arithmetic order is fixed.
 TEST_F(Training, ResumeGivesTheSameWeightsAsAnUninterruptedRun) {
-  for (LossKind loss : {LossKind::kSigma, LossKind::kReprojection}) {
+  for (LossKind loss : {LossKind::kSigma, LossKind::kReprojection, LossKind::kWeightedReprojection}) {
     const std::string tag = loss_name(loss);
     TrainSettings whole = settings("whole_" + tag, loss, 12);
     whole.threads = 1;
     whole.checkpoint_every = 6;
     whole.log_every = 3;  // a log line averages the steps since the previous one: align them
-    if (loss == LossKind::kReprojection) whole.init = sigma_run().string();
+    if (loss != LossKind::kSigma) whole.init = sigma_run().string();
     train(whole);
 
     TrainSettings part = whole;
@@ -189,6 +237,12 @@ TEST_F(Training, ResumeGivesTheSameWeightsAsAnUninterruptedRun) {
     EXPECT_EQ(sa.iteration, 12);
     EXPECT_EQ(sb.iteration, 12);
     EXPECT_EQ(sa.s_x, sb.s_x) << tag;
+    if (loss == LossKind::kWeightedReprojection) {
+      EXPECT_TRUE(std::isfinite(sa.s_g)) << tag;
+      EXPECT_EQ(sa.s_g, sb.s_g) << tag;
+    } else {
+      EXPECT_TRUE(std::isnan(sa.s_g)) << tag;  // only the weighted loss has one
+    }
     const auto pa = a->named_parameters(), pb = b->named_parameters();
     for (const auto& p : pa) EXPECT_TRUE(torch::equal(p.value(), pb[p.key()])) << tag << " " << p.key();
     const auto ba = a->named_buffers(), bb = b->named_buffers();

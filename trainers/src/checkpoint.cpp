@@ -1,5 +1,6 @@
 #include "geomloss/trainers/checkpoint.h"
 
+#include <cmath>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -65,6 +66,7 @@ void save_checkpoint(const std::filesystem::path& file, PoseNetImpl& model,
   archive.write("stage", torch::tensor(state.stage, torch::kInt64));
   archive.write("s_x", torch::tensor(state.s_x, torch::kFloat64));
   archive.write("s_q", torch::tensor(state.s_q, torch::kFloat64));
+  if (!std::isnan(state.s_g)) archive.write("s_g", torch::tensor(state.s_g, torch::kFloat64));
   archive.write("settings", string_tensor(state.settings_json));
   {
     auto gen = at::detail::getDefaultCPUGenerator();
@@ -104,6 +106,7 @@ CheckpointState load_archive(const std::function<void(torch::serialize::InputArc
     state.stage = entry("stage").item<std::int64_t>();
     state.s_x = entry("s_x").item<double>();
     state.s_q = entry("s_q").item<double>();
+    if (torch::Tensor s_g; archive.try_read("s_g", s_g)) state.s_g = s_g.item<double>();
     state.settings_json = tensor_string(entry("settings"));
     if (restore_rng) {
       const torch::Tensor rng = entry("cpu_rng");

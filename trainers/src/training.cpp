@@ -36,14 +36,23 @@ LossKind parse_loss(const std::string& name) {
   if (name == "beta") return LossKind::kBeta;
   if (name == "sigma") return LossKind::kSigma;
   if (name == "reprojection") return LossKind::kReprojection;
-  throw std::invalid_argument("unknown loss '" + name + "' (expected beta, sigma or reprojection)");
+  if (name == "weighted-reprojection") return LossKind::kWeightedReprojection;
+  throw std::invalid_argument("unknown loss '" + name +
+                              "' (expected beta, sigma, reprojection or weighted-reprojection)");
 }
+
+bool uses_points(LossKind loss) {
+  return loss == LossKind::kReprojection || loss == LossKind::kWeightedReprojection;
+}
+
+bool learns_weighting(LossKind loss) { return loss == LossKind::kSigma || loss == LossKind::kWeightedReprojection; }
 
 std::string loss_name(LossKind loss) {
   switch (loss) {
     case LossKind::kBeta: return "beta";
     case LossKind::kSigma: return "sigma";
     case LossKind::kReprojection: return "reprojection";
+    case LossKind::kWeightedReprojection: return "weighted-reprojection";
   }
   return "unknown";
 }
@@ -95,6 +104,7 @@ nlohmann::json TrainSettings::to_json() const {
           {"seed", seed},
           {"s_x_init", s_x_init},
           {"s_q_init", s_q_init},
+          {"s_g_init", std::isnan(s_g_init) ? nlohmann::json(nullptr) : nlohmann::json(s_g_init)},
           {"points_per_image", points_per_image},
           {"identity_intrinsics", identity_intrinsics},
           {"margin", margin},
@@ -141,6 +151,7 @@ TrainSettings TrainSettings::from_json(const nlohmann::json& j) {
   s.seed = j.value("seed", s.seed);
   s.s_x_init = j.value("s_x_init", s.s_x_init);
   s.s_q_init = j.value("s_q_init", s.s_q_init);
+  if (j.contains("s_g_init") && j["s_g_init"].is_number()) s.s_g_init = j["s_g_init"].get<double>();
   s.points_per_image = j.value("points_per_image", s.points_per_image);
   s.identity_intrinsics = j.value("identity_intrinsics", s.identity_intrinsics);
   s.margin = j.value("margin", s.margin);
@@ -203,6 +214,7 @@ void validate(const TrainSettings& s) {
     fail("--lr-drop needs each stage's length: it cannot be combined with --until-converged");
   }
   if (!(s.s_lr >= 0)) fail("--s-lr must not be negative (0: the same rate as --lr)");
+  if (std::isinf(s.s_g_init)) fail("--s-g-init must be finite");
   if (s.patience <= 0) fail("--patience must be positive");
   if (!(s.min_improvement >= 0 && s.min_improvement < 1)) fail("--min-improvement must be in [0, 1)");
   if (s.device != "cpu" && s.device.rfind("cuda", 0) != 0) fail("--device must be cpu or cuda[:N]");
@@ -227,6 +239,10 @@ torch::Device pick_device(const std::string& name) {
 struct LocalLoss {
   torch::Tensor numerator;               // with graph
   double count = 0;
+  // weighted-reprojection: L_g's numerator and count beside the sigma terms above (each is a
+  // mean over its own count; the trainer weighs L_g by e^-s_g and adds s_g).
+  torch::Tensor numerator_g;
+  double count_g = 0;
   torch::Tensor loss_x_sum, loss_q_sum;  // 0-dim, over this rank's images
   double images = 0, points_used = 0, points_total = 0;
 };
@@ -247,14 +263,21 @@ LocalLoss local_loss(LossKind loss, const TrainSettings& s, const PoseOutput& ou
     case LossKind::kSigma:
       r.numerator = weighting->per_sample(x, q, b.x, b.q).sum();
       break;
-    case LossKind::kReprojection: {
+    case LossKind::kReprojection:
+    case LossKind::kWeightedReprojection: {
       auto [per_image, count] = torch_ops::reprojection_loss(
           x, q, b.x, b.q, b.points, b.offsets, b.intrinsics, b.image_bounds, s.norm, s.margin);
       const ReprojectionTerms t = reprojection_terms(
           per_image, count, b.offsets,
           reprojection_points(s.reprojection_clip, s.reprojection_bounds, s.reprojection_mean).over_visible);
-      r.numerator = t.numerator;
-      r.count = t.images;
+      if (loss == LossKind::kReprojection) {
+        r.numerator = t.numerator;
+        r.count = t.images;
+      } else {
+        r.numerator = weighting->per_sample(x, q, b.x, b.q).sum();
+        r.numerator_g = t.numerator;
+        r.count_g = t.images;
+      }
       r.points_used = count.sum().item<double>();
       r.points_total = static_cast<double>(b.points.size(0));
       break;
@@ -268,6 +291,9 @@ LocalLoss local_loss(LossKind loss, const TrainSettings& s, const PoseOutput& ou
 
 struct StepLosses {
   torch::Tensor loss;  // with graph: this rank's numerator over the global count
+  // weighted-reprojection: this rank's share of L_g (its numerator over the global count), with
+  // graph; the trainer adds share e^-s_g + s_g / ranks to `loss` (add_learned_reprojection).
+  torch::Tensor loss_g_share;
   double value = 0, loss_x = 0, loss_q = 0, loss_reprojection = 0, points_used = 0;
   std::vector<int> nonfinite_ranks;  // data-parallel: the ranks whose loss was not finite
 };
@@ -278,6 +304,10 @@ StepLosses single_process_loss(LossKind loss, const LocalLoss& l, bool poisoned)
   r.loss = l.numerator / std::max(1.0, l.count);
   r.value = poisoned ? std::numeric_limits<double>::quiet_NaN() : r.loss.item<double>();
   if (loss == LossKind::kReprojection) r.loss_reprojection = r.value;
+  if (l.numerator_g.defined()) {
+    r.loss_g_share = l.numerator_g / std::max(1.0, l.count_g);
+    r.loss_reprojection = r.loss_g_share.item<double>();
+  }
   r.loss_x = (l.loss_x_sum / l.images).item<double>();
   r.loss_q = (l.loss_q_sum / l.images).item<double>();
   r.points_used = l.points_total > 0 ? l.points_used / l.points_total : 0.0;
@@ -287,19 +317,21 @@ StepLosses single_process_loss(LossKind loss, const LocalLoss& l, bool poisoned)
 // The step's loss over all ranks: one all-reduce of the terms (and of which ranks saw a
 // non-finite loss, so that every rank stops at the same step).
 StepLosses data_parallel_loss(LossKind loss, const LocalLoss& l, bool poisoned, Communicator& comm) {
-  enum { kNumerator, kCount, kLossX, kLossQ, kImages, kPointsUsed, kPointsTotal, kFlags };
+  enum { kNumerator, kCount, kNumeratorG, kCountG, kLossX, kLossQ, kImages, kPointsUsed, kPointsTotal, kFlags };
   const int n = comm.world_size();
   torch::Tensor terms = torch::zeros({kFlags + n}, torch::kFloat64);
   {
     auto t = terms.accessor<double, 1>();
     t[kNumerator] = l.numerator.item<double>();
     t[kCount] = l.count;
+    t[kNumeratorG] = l.numerator_g.defined() ? l.numerator_g.item<double>() : 0.0;
+    t[kCountG] = l.count_g;
     t[kLossX] = l.loss_x_sum.item<double>();
     t[kLossQ] = l.loss_q_sum.item<double>();
     t[kImages] = l.images;
     t[kPointsUsed] = l.points_used;
     t[kPointsTotal] = l.points_total;
-    t[kFlags + comm.rank()] = poisoned || !std::isfinite(t[kNumerator]) ? 1.0 : 0.0;
+    t[kFlags + comm.rank()] = poisoned || !std::isfinite(t[kNumerator]) || !std::isfinite(t[kNumeratorG]) ? 1.0 : 0.0;
   }
   comm.all_reduce_sum(terms);
   auto t = terms.accessor<double, 1>();
@@ -312,10 +344,24 @@ StepLosses data_parallel_loss(LossKind loss, const LocalLoss& l, bool poisoned, 
   }
   if (!r.nonfinite_ranks.empty()) r.value = std::numeric_limits<double>::quiet_NaN();
   if (loss == LossKind::kReprojection) r.loss_reprojection = r.value;
+  if (l.numerator_g.defined()) {
+    const double count_g = std::max(1.0, t[kCountG]);
+    r.loss_g_share = l.numerator_g / count_g;
+    r.loss_reprojection = t[kNumeratorG] / count_g;
+  }
   r.loss_x = t[kLossX] / t[kImages];
   r.loss_q = t[kLossQ] / t[kImages];
   r.points_used = t[kPointsTotal] > 0 ? t[kPointsUsed] / t[kPointsTotal] : 0.0;
   return r;
+}
+
+// weighted-reprojection: L_g e^-s_g + s_g added to the step's sigma terms. Each of `ranks`
+// processes adds s_g / ranks, so the ranks' losses sum to the one-process loss.
+void add_learned_reprojection(StepLosses& l, const torch::Tensor& s_g, int ranks) {
+  const torch::Tensor s = s_g.to(l.loss_g_share.scalar_type());
+  l.loss = l.loss + l.loss_g_share * torch::exp(-s) + s / static_cast<double>(ranks);
+  const double sv = s_g.item<double>();
+  if (std::isfinite(l.value)) l.value += l.loss_reprojection * std::exp(-sv) + sv;
 }
 
 // Running means between two log lines.
@@ -538,6 +584,8 @@ class TrainingRun {
     model_ = PoseNet(parse_backbone(settings_.backbone));
     weighting_ = torch_ops::HomoscedasticWeighting(
         torch_ops::HomoscedasticWeightingOptions{settings_.s_x_init, settings_.s_q_init, settings_.norm});
+    s_g_ = torch::full({}, std::isnan(settings_.s_g_init) ? 0.0 : settings_.s_g_init, torch::kFloat32).requires_grad_(true);
+    s_g_set_ = !std::isnan(settings_.s_g_init);
     settings_json_ = settings_.to_json().dump();
     if (resume_) {
       locate_resume_point();
@@ -622,7 +670,7 @@ class TrainingRun {
     if (resume_) check_same_dataset(settings_, settings_.dataset_fingerprint, fingerprint_, "the run " + run_dir_.string());
     settings_.dataset_fingerprint = fingerprint_;
     SampleOptions sample_options;
-    sample_options.with_points = std::find(stages_.begin(), stages_.end(), LossKind::kReprojection) != stages_.end();
+    sample_options.with_points = std::any_of(stages_.begin(), stages_.end(), uses_points);
     sample_options.max_points_per_image = settings_.points_per_image;
     sample_options.seed = settings_.seed;
     auto samples = make_samples(dataset, "train", sample_options);
@@ -704,6 +752,7 @@ class TrainingRun {
     torch::NoGradGuard no_grad;
     weighting_->s_x.fill_(st.s_x);
     weighting_->s_q.fill_(st.s_q);
+    restore_s_g(st);
     note("initialised from " + file.string() + " (iteration " + std::to_string(st.iteration) + ")");
   }
 
@@ -724,14 +773,15 @@ class TrainingRun {
       e["allreduce_ms"] = 1000 * window.allreduce_s / n;
       e["allreduce_bytes"] = allreduce_bytes_;
     }
-    if (loss == LossKind::kReprojection) {
+    if (uses_points(loss)) {
       e["loss_reprojection"] = window.loss_reprojection / n;
       e["points_used"] = window.points_used / n;
     }
-    if (loss == LossKind::kSigma) {
+    if (learns_weighting(loss)) {
       e["s_x"] = weighting_->s_x.item<double>();
       e["s_q"] = weighting_->s_q.item<double>();
     }
+    if (loss == LossKind::kWeightedReprojection) e["s_g"] = s_g_.item<double>();
     if (settings_.two_step) e["stage"] = loss_name(loss);
     return e;
   }
@@ -743,7 +793,7 @@ class TrainingRun {
     p.iteration = finished;
     p.total = total_iterations_;
     p.loss = e["loss"].get<double>();
-    p.has_s = loss == LossKind::kSigma;
+    p.has_s = learns_weighting(loss);
     p.s_x = weighting_->s_x.item<double>();
     p.s_q = weighting_->s_q.item<double>();
     p.images_per_s = e["images_per_s"].get<double>();
@@ -766,6 +816,7 @@ class TrainingRun {
       torch::NoGradGuard no_grad;
       weighting_->s_x.fill_(st.s_x);
       weighting_->s_q.fill_(st.s_q);
+      restore_s_g(st);
       it = st.iteration;
     }
     // Over every parameter Adam steps (s_x and s_q included in a sigma stage).
@@ -782,7 +833,8 @@ class TrainingRun {
       if (!lead_) return;
       save_checkpoint(file, *model_, &optimizer,
                       {iteration, static_cast<std::int64_t>(si), settings_json_, weighting_->s_x.item<double>(),
-                       weighting_->s_q.item<double>()});
+                       weighting_->s_q.item<double>(),
+                       s_g_set_ ? s_g_.item<double>() : std::numeric_limits<double>::quiet_NaN()});
     };
     StageResult stage;
     stage.loss = loss_name(loss);
@@ -812,6 +864,17 @@ class TrainingRun {
       const LocalLoss local = local_loss(loss, settings_, out, b, weighting_);
       const bool poisoned = hooks_.poison_iteration == it + 1;
       StepLosses l = comm_ ? data_parallel_loss(loss, local, poisoned, *comm_) : single_process_loss(loss, local, poisoned);
+      if (loss == LossKind::kWeightedReprojection) {
+        if (!s_g_set_ && std::isfinite(l.loss_reprojection)) {
+          // Where L_g e^-s_g + s_g is smallest for the first batch (the same on every rank: the
+          // global L_g); logged so the run says what it started from.
+          torch::NoGradGuard no_grad;
+          s_g_.fill_(std::log(std::max(l.loss_reprojection, 1e-12)));
+          s_g_set_ = true;
+          note("s_g starts at " + std::to_string(s_g_.item<double>()) + ", the log of the first batch's L_g");
+        }
+        add_learned_reprojection(l, s_g_, comm_ ? comm_->world_size() : 1);
+      }
       if (!std::isfinite(l.value)) {
         stage.status = RunStatus::kDiverged;
         stage.message = "the " + stage.loss + " loss became " + std::to_string(l.value) + " at iteration " +
@@ -867,7 +930,7 @@ class TrainingRun {
       note("the " + stage.loss + " stage " + stage.message);
     }
     if (stage.status == RunStatus::kFinished) {
-      std::string problem = convergence_problem(stage_log, from_init, loss == LossKind::kReprojection);
+      std::string problem = convergence_problem(stage_log, from_init, uses_points(loss));
       // Only rank 0 has the log lines of a resumed run's earlier steps: its verdict counts.
       if (rank0_decides(!problem.empty()) && problem.empty()) problem = "rank 0 found that the stage did not converge";
       if (!problem.empty()) {
@@ -887,18 +950,27 @@ class TrainingRun {
   // variances are a second parameter group at that rate; otherwise one group, as the paper.
   torch::optim::Adam make_optimizer(LossKind loss) {
     std::vector<torch::Tensor> params = model_->parameters();
-    const bool with_s = loss == LossKind::kSigma;
+    const bool with_s = learns_weighting(loss);
     const bool separate = with_s && settings_.s_lr > 0 && settings_.s_lr != settings_.lr;
-    if (with_s && !separate) {
-      params.push_back(weighting_->s_x);
-      params.push_back(weighting_->s_q);
-    }
+    std::vector<torch::Tensor> log_variances;
+    if (with_s) log_variances = {weighting_->s_x, weighting_->s_q};
+    if (loss == LossKind::kWeightedReprojection) log_variances.push_back(s_g_);
+    if (!separate) params.insert(params.end(), log_variances.begin(), log_variances.end());
     torch::optim::Adam optimizer(params, torch::optim::AdamOptions(settings_.lr));
     if (separate) {
-      optimizer.add_param_group(torch::optim::OptimizerParamGroup(
-          {weighting_->s_x, weighting_->s_q}, std::make_unique<torch::optim::AdamOptions>(settings_.s_lr)));
+      optimizer.add_param_group(
+          torch::optim::OptimizerParamGroup(log_variances, std::make_unique<torch::optim::AdamOptions>(settings_.s_lr)));
     }
     return optimizer;
+  }
+
+  // s_g from a checkpoint that has one (a weighted-reprojection run); otherwise it is set as
+  // for a new run.
+  void restore_s_g(const CheckpointState& st) {
+    if (std::isnan(st.s_g)) return;
+    torch::NoGradGuard no_grad;
+    s_g_.fill_(st.s_g);
+    s_g_set_ = true;
   }
 
   void write_summary(const TrainResult& result) const {
@@ -935,6 +1007,8 @@ class TrainingRun {
   std::string fingerprint_;                // of the dataset this run trains on
   PoseNet model_{nullptr};
   torch_ops::HomoscedasticWeighting weighting_{nullptr};
+  torch::Tensor s_g_;     // weighted-reprojection's log variance of L_g (0-dim, float32)
+  bool s_g_set_ = false;  // false until --s-g-init, a checkpoint or the first batch sets it
   std::string settings_json_;
   std::int64_t start_iteration_ = 0;
   std::size_t start_stage_ = 0;

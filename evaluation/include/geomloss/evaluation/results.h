@@ -137,8 +137,9 @@ double json_number_or_inf(const nlohmann::json& object, const std::string& key,
 const std::vector<std::string>& known_methods();
 
 // The methods that are trained networks, in the paper's order (beta, sigma, reprojection,
-// sigma+reprojection): their evaluations have runs with training curves, and they are the rows
-// of the loss-functions tables; the reference predictors are not.
+// sigma+reprojection), then weighted-reprojection (beyond the paper): their evaluations have runs
+// with training curves, and they are the rows of the loss-functions tables; the reference
+// predictors are not.
 const std::vector<std::string>& trained_methods();
 bool is_trained_method(const std::string& method);
 

@@ -8,7 +8,7 @@
 //
 //   "scenes" (the paper's Table 3), one row per scene: the paper's area or volume of the scene,
 //   "x m, q°" for each method present (fixed order: beta, sigma, reprojection,
-//   sigma+reprojection, mean-pose, baseline), each followed by the paper's column it stands
+//   sigma+reprojection, weighted-reprojection, mean-pose, baseline), each followed by the paper's column it stands
 //   beside (Table 3, else Table 4), then the paper's other Table 3 columns (Bayesian PoseNet,
 //   Spatial LSTM, ...). Where a scene has several converged runs of one method (e.g. several
 //   betas), the one with the smallest median position error is shown and a note says which.

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -20,6 +21,8 @@ struct CheckpointState {
   std::int64_t stage = 0;       // 0-based stage index (two-step: 0 sigma, 1 reprojection)
   std::string settings_json;
   double s_x = 0, s_q = 0;
+  // weighted-reprojection's s_g; NaN when the run has none (older checkpoints have no entry).
+  double s_g = std::numeric_limits<double>::quiet_NaN();
 };
 
 void save_checkpoint(const std::filesystem::path& file, PoseNetImpl& model,

@@ -12,7 +12,7 @@ inline const std::vector<std::string>& train_option_names() {
   static const std::vector<std::string> names = {
       "data", "out", "loss", "beta", "norm", "init", "two-step", "finetune-iterations", "backbone", "pretrained",
       "batch", "lr", "s-lr", "lr-drop", "iterations", "epochs", "until-converged", "patience", "min-improvement",
-      "resize", "crop", "color-jitter", "threads", "workers", "device", "seed", "points-per-image",
+      "resize", "crop", "color-jitter", "threads", "workers", "device", "seed", "s-g-init", "points-per-image",
       "identity-intrinsics", "reprojection-clip", "reprojection-bounds", "reprojection-mean", "freeze-batch-norm", "log-every", "checkpoint-every", "cache-mib", "dist-url", "rank",
       "world-size", "dist-backend", "dist-timeout", "resume", "allow-other-dataset", "quiet"};
   return names;
@@ -36,7 +36,7 @@ inline bool is_train_flag(const std::string& name) {
 inline bool is_train_number(const std::string& name) {
   static const std::vector<std::string> numbers = {
       "beta", "finetune-iterations", "batch", "lr", "s-lr", "lr-drop", "iterations", "epochs", "patience",
-      "min-improvement", "resize", "crop", "color-jitter", "threads", "workers", "seed", "points-per-image",
+      "min-improvement", "resize", "crop", "color-jitter", "threads", "workers", "seed", "s-g-init", "points-per-image",
       "log-every", "checkpoint-every", "cache-mib", "rank", "world-size", "dist-timeout"};
   for (const auto& n : numbers) {
     if (n == name) return true;

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,9 +23,17 @@
 
 namespace geomloss::trainers {
 
-enum class LossKind { kBeta, kSigma, kReprojection };
-LossKind parse_loss(const std::string& name);  // "beta", "sigma", "reprojection"
+// kWeightedReprojection: beyond the paper, Kendall, Gal & Cipolla (CVPR 2018)'s learned
+// weighting of all three terms, L_g e^-s_g + s_g + L_x e^-s_x + s_x + L_q e^-s_q + s_q
+// (docs/losses.md).
+enum class LossKind { kBeta, kSigma, kReprojection, kWeightedReprojection };
+// "beta", "sigma", "reprojection", "weighted-reprojection"
+LossKind parse_loss(const std::string& name);
 std::string loss_name(LossKind loss);
+// The losses that project the scene's points (reprojection, weighted-reprojection), and those
+// that learn log variances (sigma, weighted-reprojection).
+bool uses_points(LossKind loss);
+bool learns_weighting(LossKind loss);
 
 struct TrainSettings {
   std::filesystem::path data;      // dataset directory
@@ -60,6 +69,10 @@ struct TrainSettings {
   std::string device = "cpu";      // "cpu" or "cuda"
   std::uint64_t seed = 1;
   double s_x_init = 0.0, s_q_init = -3.0;  // the paper's initial log variances
+  // weighted-reprojection: the initial s_g; NaN (the default): the log of the first batch's
+  // L_g, where L_g e^-s_g + s_g is smallest, since L_g's scale (pixels of the crop, or
+  // normalised coordinates with K = I) varies by orders of magnitude between setups.
+  double s_g_init = std::numeric_limits<double>::quiet_NaN();
   std::size_t points_per_image = 512;      // reprojection: visible points kept per image
   bool identity_intrinsics = false;        // reprojection with the paper's K = I
   double margin = 0;               // reprojection: pixels beyond the image border still used
