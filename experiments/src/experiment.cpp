@@ -57,6 +57,10 @@ struct Layout {
   fs::path eval(const std::string& dataset, const PlanMethod& m, std::uint64_t seed) const {
     return m.uses_seed() ? root / "evals" / dataset / seed_folder(seed) / m.name : root / "evals" / dataset / m.name;
   }
+  // A trained method's evaluation on its training images (Plan::splits "train").
+  fs::path train_eval(const std::string& dataset, const PlanMethod& m, std::uint64_t seed) const {
+    return root / "evals-train" / dataset / seed_folder(seed) / m.name;
+  }
 };
 
 // The evaluations of one method on one dataset: one per seed, or one.
@@ -106,7 +110,7 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
   std::size_t total = 0;
   for (const PlanDataset& d : plan.datasets) {
     total += d.synth ? 1 : 0;
-    for (const PlanMethod& m : plan.methods) total += m.uses_seed() ? 2 * plan.seeds.size() : 1;
+    for (const PlanMethod& m : plan.methods) total += m.uses_seed() ? (1 + plan.splits.size()) * plan.seeds.size() : 1;
   }
   for (const PlanPretraining& p : plan.pretraining) total += p.datasets.size() + 1;
   if (plan.figure2) total += 2 * plan.figure2->betas.size();
@@ -149,6 +153,8 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
 
   // 3. Methods, seed by seed.
   std::map<std::string, std::map<std::string, MethodEvals>> evals;  // dataset -> method -> per seed
+  std::map<std::string, std::map<std::string, MethodEvals>> train_evals;  // the same on the training images
+  const bool train_split = std::find(plan.splits.begin(), plan.splits.end(), "train") != plan.splits.end();
   for (const PlanDataset& d : plan.datasets) {
     const std::string data_dir = data.at(d.name).string();
     for (const PlanMethod& m : plan.methods) {
@@ -179,6 +185,14 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
                    "--label", m.label, "--threads", threads, "--quiet"},
                   eval, eval / "summary.json");
         evals[d.name][m.name].push_back(read_seed_evaluation(eval, seed));
+        if (train_split) {
+          const fs::path on_train = at.train_eval(d.name, m, seed);
+          steps.run(tag + ": eval on the training images",
+                    {"eval", "--data", data_dir, "--run", run.string(), "--split", "train", "--out", on_train.string(),
+                     "--scene", d.name, "--label", m.label, "--threads", threads, "--quiet"},
+                    on_train, on_train / "summary.json");
+          train_evals[d.name][m.name].push_back(read_seed_evaluation(on_train, seed));
+        }
       }
     }
   }
@@ -230,6 +244,11 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
   ev::Table accuracy;
   accuracy.title = "Accuracy (% of test images strictly within the scene's threshold): the median over seeds (range)";
   accuracy.header = {ev::plain_cell("method")};
+  ev::Table train_headline;
+  train_headline.title =
+      "On the training images (centre crops), median position, rotation and reprojection error: the median over "
+      "seeds (the range); not compared with the test tables";
+  train_headline.header = {ev::plain_cell("method")};
   std::vector<ev::ReportSection> sections;
   ev::ReportSection findings{"Findings", {}};
   ev::ReportSection schedules{"Schedules (images seen = iterations x batch, a fine-tune's init included)", {}};
@@ -241,6 +260,7 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
     const ev::Threshold t = d.threshold ? ev::Threshold{d.threshold->first, d.threshold->second} : ev::Threshold{2, 5};
     thresholds[d.name] = t;
     headline.header.push_back(ev::plain_cell(d.name));
+    train_headline.header.push_back(ev::plain_cell(d.name));
     accuracy.header.push_back(ev::plain_cell(fmt::format("{} (< {:g} m, {:g} deg)", d.name, t.position_m, t.rotation_deg)));
     report.tables.scene_thresholds[ev::scene_key(d.name)] = t;
     const SceneDifficulty sd = scene_difficulty(datasets::read_dataset(data.at(d.name)));
@@ -278,6 +298,18 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
     }
     headline.rows.push_back(row);
     accuracy.rows.push_back(acc_row);
+    if (train_split && m.uses_seed()) {
+      std::vector<ev::TableCell> train_row = {ev::plain_cell(m.label)};
+      for (const PlanDataset& d : plan.datasets) {
+        const MethodAggregate a = aggregate(train_evals.at(d.name).at(m.name), thresholds.at(d.name));
+        train_row.push_back(ev::plain_cell(cell(a)));
+        summary["datasets"][d.name]["methods"][m.name]["train_split"] = {
+            {"median_position_m", a.position_m.median},
+            {"median_rotation_deg", a.rotation_deg.median},
+            {"median_reprojection_px", number_or_null(a.reprojection_px.median)}};
+      }
+      train_headline.rows.push_back(train_row);
+    }
     schedules.paragraphs.push_back(m.label + ": " + plan.schedule(m) + ".");
   }
 
@@ -385,6 +417,7 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
                                   f2});
   }
   report.headline = {{headline, "headline_errors"}, {accuracy, "headline_accuracy"}};
+  if (train_split) report.headline.push_back({train_headline, "headline_train_errors"});
   report.preface = {about, findings, scenes, weighting, schedules};
   ev::ReportSection step_list{
       "Steps, commands and timings",

@@ -213,11 +213,25 @@ Plan parse_plan(const json& j, const std::string& path) {
   const PlanReader r(path);
   if (!j.is_object()) r.fail("", "expected a JSON object");
   r.only_keys(j, "", {"geomloss_plan", "title", "seeds", "datasets", "train", "pretraining", "methods", "comparisons",
-                      "figure2"});
+                      "figure2", "splits"});
   const json& version = r.at(j, "", "geomloss_plan");
   if (!version.is_number_integer() || version.get<int>() != 1) r.fail("geomloss_plan", "expected 1");
   Plan plan;
   plan.title = j.value("title", std::string("geomloss experiment"));
+
+  if (j.contains("splits")) {
+    const json& splits = r.array_at(j, "", "splits");
+    plan.splits.clear();
+    for (std::size_t i = 0; i < splits.size(); ++i) {
+      const std::string f = PlanReader::index("splits", i);
+      if (!splits[i].is_string() || (splits[i] != "test" && splits[i] != "train")) r.fail(f, "expected \"test\" or \"train\"");
+      if (std::find(plan.splits.begin(), plan.splits.end(), splits[i].get<std::string>()) != plan.splits.end()) {
+        r.fail(f, "listed twice");
+      }
+      plan.splits.push_back(splits[i].get<std::string>());
+    }
+    if (plan.splits.empty() || plan.splits.front() != "test") r.fail("splits", "expected \"test\" first");
+  }
 
   const json& seeds = r.array_at(j, "", "seeds");
   std::set<std::uint64_t> seen_seeds;

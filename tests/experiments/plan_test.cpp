@@ -120,6 +120,25 @@ TEST(experiments_plan, ComparedTrainingsNeedEqualBudgets) {
   EXPECT_NE(e.find("comparisons[3]: 'two-step' sees 1120 training images but 'sigma' sees 800"), std::string::npos) << e;
 }
 
+TEST(experiments_plan, SplitsToEvaluate) {
+  EXPECT_EQ(parse_plan(minimal(), "plan.json").splits, (std::vector<std::string>{"test"}));
+  json j = minimal();
+  j["splits"] = json::array({"test", "train"});
+  EXPECT_EQ(parse_plan(j, "plan.json").splits, (std::vector<std::string>{"test", "train"}));
+  j["splits"] = json::array({"train"});
+  EXPECT_NE(error_of(j).find("splits: expected \"test\" first"), std::string::npos) << error_of(j);
+  j["splits"] = json::array({"test", "validation"});
+  EXPECT_NE(error_of(j).find("splits[1]: expected \"test\" or \"train\""), std::string::npos) << error_of(j);
+  j["splits"] = json::array({"test", "test"});
+  EXPECT_NE(error_of(j).find("splits[1]: listed twice"), std::string::npos) << error_of(j);
+  // The weighted loss is a loss of its own.
+  j = minimal();
+  j["methods"].push_back({{"name", "weighted"}, {"kind", "train"}, {"loss", "weighted-reprojection"}, {"init", "sigma"}});
+  EXPECT_EQ(parse_plan(j, "plan.json").method("weighted").loss, "weighted-reprojection");
+  j["methods"].back()["loss"] = "weighted";
+  EXPECT_NE(error_of(j).find("is not beta, sigma, reprojection or weighted-reprojection"), std::string::npos);
+}
+
 TEST(experiments_plan, ShippedPlansParse) {
   ASSERT_EQ(shipped_plan_names(), (std::vector<std::string>{"demo", "demo-quick", "demo-extended", "paper-table2",
                                                               "reprojection-study"}));

@@ -18,6 +18,7 @@
 //                {"name": "sigma+reprojection", "kind": "train", "loss": "reprojection",
 //                 "init": "sigma", "train": {"iterations": 200, "lr": 0.0001}}, ...],
 //    "comparisons": [["sigma", "beta"], ...],
+//    "splits": ["test", "train"],                                   optional; default ["test"]
 //    "figure2": {"dataset": "synthetic-street", "betas": [100, 250, 500, 1000, 2000],
 //                "train": {"iterations": 600}}}
 //
@@ -87,6 +88,11 @@ struct Plan {
   std::vector<PlanMethod> methods;  // in an order where every init comes first
   std::vector<std::pair<std::string, std::string>> comparisons;
   std::optional<PlanFigure2> figure2;
+  // The splits every trained method is evaluated on: "test" (the tables, findings and report)
+  // and, when listed, "train": a step of its own per run, in evals-train/, with its own headline
+  // table in the report (whether a stage learned on the images it trains on), never in the test
+  // tables or comparisons.
+  std::vector<std::string> splits = {"test"};
 
   const PlanMethod& method(const std::string& name) const;
   // The training options of a method: the plan's, then its own (a later key replaces an
