@@ -64,6 +64,39 @@ std::vector<int> logged_iterations(const fs::path& run) {
   return it;
 }
 
+// "splits": ["test", "train"]: each trained run is also evaluated on its training images, in a
+// step and a folder of its own, with its own table in the report.
+TEST(ExperimentCli, TrainSplitEvaluationsAreStepsOfTheirOwn) {
+  geomloss::testing::TempDir tmp("experiment_cli_splits");
+  const fs::path plan = tmp.path() / "plan.json";
+  const fs::path out = tmp.path() / "out";
+  write_text(plan, R"({"geomloss_plan": 1, "title": "splits", "seeds": [1], "splits": ["test", "train"],
+    "datasets": [{"name": "tiny", "synth": {"preset": "street", "seed": 3, "train": 24, "test": 6, "width": 96, "height": 72}}],
+    "train": {"backbone": "compact", "batch": 4, "resize": 40, "crop": 32, "log_every": 10},
+    "methods": [{"name": "mean-pose", "kind": "mean-pose"},
+                {"name": "sigma", "kind": "train", "loss": "sigma", "train": {"iterations": 20, "lr": 0.001}}]})");
+  const auto r = geomloss::testing::run_command(experiment(plan, out));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--split train --out " + (out / "evals-train" / "tiny" / "seed-1" / "sigma").string()));
+  const auto train = nlohmann::json::parse(read_text(out / "evals-train" / "tiny" / "seed-1" / "sigma" / "summary.json"));
+  EXPECT_EQ(train["split"], "train");
+  EXPECT_EQ(train["count"], 24);
+  const auto test = nlohmann::json::parse(read_text(out / "evals" / "tiny" / "seed-1" / "sigma" / "summary.json"));
+  EXPECT_EQ(test["split"], "test");
+  EXPECT_EQ(test["count"], 6);
+  EXPECT_FALSE(fs::exists(out / "evals-train" / "tiny" / "mean-pose")) << "only trained methods";
+  const std::string index = read_text(out / "index.md");
+  EXPECT_THAT(index, HasSubstr("On the training images (centre crops)"));
+  const auto record = nlohmann::json::parse(read_text(out / "experiment.json"));
+  EXPECT_EQ(record["datasets"]["tiny"]["methods"]["sigma"]["train_split"]["median_position_m"],
+            train["median_position_m"]);
+  std::size_t train_steps = 0;
+  for (const auto& step : record["steps"]) {
+    train_steps += step["name"].get<std::string>() == "tiny: sigma (seed 1): eval on the training images" ? 1 : 0;
+  }
+  EXPECT_EQ(train_steps, 1u);
+}
+
 TEST(ExperimentCli, KilledTrainingStepResumesWhenRunAgain) {
   geomloss::testing::TempDir tmp("experiment_cli_resume");
   const fs::path plan = tmp.path() / "plan.json";
