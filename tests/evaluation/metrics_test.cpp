@@ -6,21 +6,16 @@
 #include <stdexcept>
 
 #include "geomloss/evaluation/results.h"
+#include "geomloss/testing/evaluations.h"
 
 namespace geomloss::evaluation {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-PoseResult pose(Eigen::Vector3d label_c, Eigen::Vector4d label_q, Eigen::Vector3d pred_c,
-                Eigen::Vector4d pred_q) {
-  PoseResult r;
-  r.image = "x.png";
-  r.label_centre = label_c;
-  r.label_q = label_q;
-  r.predicted_centre = pred_c;
-  r.predicted_q = pred_q;
-  return r;
+PoseResult pose(const Eigen::Vector3d& label_c, const Eigen::Vector4d& label_q, const Eigen::Vector3d& pred_c,
+                const Eigen::Vector4d& pred_q) {
+  return testing::pose_result(label_c, label_q, pred_c, pred_q);
 }
 
 // A result whose errors are exactly (position along x, rotation about z) = (p, deg).

@@ -8,6 +8,7 @@
 
 #include "geomloss/evaluation/error_directions.h"
 #include "geomloss/evaluation/reprojection_error.h"
+#include "geomloss/testing/evaluations.h"
 
 namespace geomloss::evaluation {
 namespace {
@@ -94,13 +95,7 @@ TEST(evaluation_reprojection_error, InViewCountsOnlyPointsInsideTheImage) {
 
 PoseResult result(const Eigen::Vector3d& predicted_centre, const Eigen::Vector4d& predicted_q,
                   const Eigen::Vector3d& label_centre, const Eigen::Vector4d& label_q) {
-  PoseResult r;
-  r.image = "a";
-  r.predicted_centre = predicted_centre;
-  r.predicted_q = predicted_q;
-  r.label_centre = label_centre;
-  r.label_q = label_q;
-  return r;
+  return testing::pose_result(label_centre, label_q, predicted_centre, predicted_q);
 }
 
 TEST(evaluation_error_directions, InTheLabelCamerasAxes) {
