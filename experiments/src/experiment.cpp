@@ -79,8 +79,12 @@ std::string cell(const MethodAggregate& a) {
                      px ? fmt::format(", {:.3g}-{:.3g} px", a.reprojection_px.min, a.reprojection_px.max) : "");
 }
 
-// JSON null for a value that is not available.
-nlohmann::json number_or_null(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
+// JSON null for a value that is not available, "inf" for +inf (as summary.json writes it).
+nlohmann::json number_or_null(double v) {
+  if (std::isnan(v)) return nullptr;
+  if (std::isinf(v) && v > 0) return "inf";
+  return v;
+}
 
 std::string percent_cell(const MethodAggregate& a) {
   if (a.seeds == 1) return fmt::format("{:.1f}", 100 * a.accuracy.median);

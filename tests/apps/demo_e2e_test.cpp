@@ -77,6 +77,15 @@ double signed_rank_p_normal(const std::map<std::string, double>& a, const std::m
   return 0.5 * std::erfc(z / std::sqrt(2.0));
 }
 
+// The median of the values (mean of the middle two; +inf sorts last).
+double median_of(const std::map<std::string, double>& errors) {
+  std::vector<double> v;
+  for (const auto& [image, e] : errors) v.push_back(e);
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : (v[m - 1] == v[m] ? v[m] : v[m - 1] + (v[m] - v[m - 1]) / 2);
+}
+
 TEST(DemoQuick, ReportStructureAndTheRuleOverSeeds) {
   geomloss::testing::TempDir tmp("demo_e2e");
   const fs::path out = tmp.path() / "demo";
@@ -98,7 +107,7 @@ TEST(DemoQuick, ReportStructureAndTheRuleOverSeeds) {
   // The report opens with the answer and ends with the steps, folded; its paths are relative.
   const std::string index = read_text(out / "index.md");
   const std::string html = read_text(out / "index.html");
-  const auto headline_at = index.find("Median position and rotation error");
+  const auto headline_at = index.find("Median position, rotation and reprojection error");
   const auto steps_at = index.find("Steps, commands and timings");
   ASSERT_NE(headline_at, std::string::npos);
   ASSERT_NE(steps_at, std::string::npos);
@@ -127,6 +136,9 @@ TEST(DemoQuick, ReportStructureAndTheRuleOverSeeds) {
       EXPECT_EQ(a["per_seed"].size(), trained ? 2u : 1u) << m;
       EXPECT_LE(a["min_position_m"].get<double>(), a["median_position_m"].get<double>()) << m;
       EXPECT_LE(a["median_position_m"].get<double>(), a["max_position_m"].get<double>()) << m;
+      // Every image of the synthetic scenes observes points: the reprojection error is a number
+      // (or "inf", for the mean pose in the room, which looks away from most of them).
+      EXPECT_TRUE(a["median_reprojection_px"].is_number() || a["median_reprojection_px"] == "inf") << m;
       for (const auto& s : a["per_seed"]) {
         const fs::path dir = out / s["eval_dir"].get<std::string>();
         EXPECT_TRUE(fs::exists(dir / "summary.json")) << dir;
@@ -137,14 +149,18 @@ TEST(DemoQuick, ReportStructureAndTheRuleOverSeeds) {
   }
 
   // Every finding follows the rule, by a second computation from the per-image errors: with 2
-  // seeds, "A beats B" needs the test to favour A in every seed. Verdicts are checked where
+  // seeds, "A beats B" needs the test to favour A and A's median to be the smaller, in every seed,
+  // in position, rotation and reprojection error alike. Verdicts are checked where
   // the normal approximation is far from the threshold (the report's test is exact for n <= 40).
   ASSERT_FALSE(record["comparisons"].empty());
   std::size_t checked = 0;
   for (const auto& c : record["comparisons"]) {
     const std::string scene = c["dataset"], a = c["a"], b = c["b"], what = c["error"];
     SCOPED_TRACE(scene + ": " + a + " vs " + b + ", " + what);
-    const std::string column = what == "position" ? "position_error_m" : "rotation_error_deg";
+    const std::string column = what == "position"   ? "position_error_m"
+                               : what == "rotation" ? "rotation_error_deg"
+                                                    : "reprojection_median_px";
+    ASSERT_TRUE(what == "position" || what == "rotation" || what == "reprojection error") << what;
     const auto& sa = record["datasets"][scene]["methods"][a]["per_seed"];
     const auto& sb = record["datasets"][scene]["methods"][b]["per_seed"];
     const std::size_t seeds = std::max(sa.size(), sb.size());
@@ -157,10 +173,12 @@ TEST(DemoQuick, ReportStructureAndTheRuleOverSeeds) {
       const double pa = signed_rank_p_normal(ea, eb), pb = signed_rank_p_normal(eb, ea);
       EXPECT_NEAR(c["p"][s].get<double>(), pa, 0.03);
       EXPECT_NEAR(c["p_reverse"][s].get<double>(), pb, 0.03);
-      all_a = all_a && pa < 0.03;
-      all_b = all_b && pb < 0.03;
-      any_unclear_a = any_unclear_a || pa > 0.08;
-      any_unclear_b = any_unclear_b || pb > 0.08;
+      // With fewer than 6 seeds the test must agree with the medians within every seed.
+      const double ma = median_of(ea), mb = median_of(eb);
+      all_a = all_a && pa < 0.03 && ma < mb;
+      all_b = all_b && pb < 0.03 && mb < ma;
+      any_unclear_a = any_unclear_a || pa > 0.08 || ma >= mb;
+      any_unclear_b = any_unclear_b || pb > 0.08 || mb >= ma;
     }
     const std::string verdict = c["verdict"];
     if (all_a) {
