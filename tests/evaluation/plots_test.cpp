@@ -55,6 +55,30 @@ TEST(evaluation_plots, BetaSweepDrawsBothAxes) {
                std::invalid_argument);
 }
 
+TEST(evaluation_plots, ErrorDirectionsScatterBothPairsWithTheirCorrelations) {
+  TempDir tmp("plots");
+  std::vector<PoseResult> results;
+  for (double t : {0.1, 0.5, -0.3, 0.8, -0.6}) {
+    PoseResult r;
+    r.image = "x";
+    r.predicted_centre = Eigen::Vector3d(t, 0.2 * t * t, 0);  // right t, down 0.2 t^2 (label at identity)
+    const double half = t * M_PI / 180;                        // a yaw of 2t degrees
+    r.predicted_q = Eigen::Vector4d(std::cos(half), 0, std::sin(half), 0);
+    results.push_back(r);
+  }
+  PoseResult failed;
+  failed.image = "lost";
+  failed.localized = false;
+  results.push_back(failed);  // left out
+  const PlotFiles files = plot_error_directions(results, "directions", "m", tmp.path() / "dirs", {});
+  expect_plot(files, 1100, 500, {series_colours()[0], series_colours()[1]}, 8);  // five small dots each
+  const std::string script = geomloss::testing::read_file_bytes(files.script);
+  EXPECT_NE(script.find("Pearson r = 1.00"), std::string::npos);  // right against yaw: exactly linear
+  EXPECT_NE(script.find("Pearson r = n/a"), std::string::npos);   // no pitch at all: undefined
+  EXPECT_NE(script.find("position error to the right (m)"), std::string::npos);
+  EXPECT_THROW(plot_error_directions({failed}, "t", "m", tmp.path() / "none", {}), std::invalid_argument);
+}
+
 TEST(evaluation_plots, TrainingCurvesFromALog) {
   TempDir tmp("plots");
   const fs::path log_path = tmp.path() / "log.jsonl";
