@@ -110,9 +110,16 @@ class RunsTest(unittest.TestCase):
             for name, row in got.items():
                 for key in ["position_error_m", "rotation_error_deg", "label_x", "label_qw"]:
                     self.assertAlmostEqual(float(row[key]), float(reference[name][key]), delta=1e-5, msg=(source, key))
+                # The same poses (to the file's digits) have the same reprojection error.
+                a, b = float(row["reprojection_median_px"]), float(reference[name]["reprojection_median_px"])
+                self.assertTrue(a == b or abs(a - b) <= 1e-3 * (1 + abs(b)), msg=(source, name, a, b))
             with open(os.path.join(out, "summary.json")) as f:
                 summary = json.load(f)
+            with open(os.path.join(EVAL, "summary.json")) as f:
+                run_summary = json.load(f)
             self.assertEqual((summary["method"], summary["failed"]), ("sigma", 0))
+            # Imported poses carry the dataset's fingerprint, as a run's evaluation does.
+            self.assertEqual(summary["dataset_fingerprint"], run_summary["dataset_fingerprint"])
             self.assertTrue(summary["method_label"].startswith("sigma ("))
 
     def test_eval_predictions_written_by_python(self):

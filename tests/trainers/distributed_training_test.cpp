@@ -259,8 +259,11 @@ class DataParallelTraining : public ::testing::Test {
         const double x = la[i][key].get<double>(), y = lb[i][key].get<double>();
         EXPECT_NEAR(x, y, 1e-4 * std::abs(x)) << loss << " line " << i << " " << key;
       }
-      if (loss == "reprojection") {
+      if (loss == "reprojection" || loss == "weighted-reprojection") {
         EXPECT_NEAR(la[i]["points_used"].get<double>(), lb[i]["points_used"].get<double>(), 1e-9);
+      }
+      if (loss == "weighted-reprojection") {  // s_g starts from the global first batch and learns alike
+        EXPECT_NEAR(la[i]["s_g"].get<double>(), lb[i]["s_g"].get<double>(), 1e-5) << "line " << i;
       }
       EXPECT_FALSE(la[i].contains("world_size"));
       EXPECT_EQ(lb[i]["world_size"], 2);
@@ -270,6 +273,7 @@ class DataParallelTraining : public ::testing::Test {
       std::size_t values = 0;
       for (const auto& [name, t] : a.tensors) values += static_cast<std::size_t>(t.numel());
       if (loss == "sigma") values += 2;
+      if (loss == "weighted-reprojection") values += 3;  // s_x, s_q and s_g
       EXPECT_EQ(lb[i]["allreduce_bytes"].get<std::size_t>(), 4 * values);
     }
     const auto summary = nlohmann::json::parse(read_text(two / "summary.json"));
@@ -293,6 +297,10 @@ TEST_F(DataParallelTraining, TwoRanksOfSixteenTrainAsOneProcessOfThirtyTwoWithSi
 
 TEST_F(DataParallelTraining, TwoRanksOfSixteenTrainAsOneProcessOfThirtyTwoWithReprojection) {
   expect_two_ranks_train_as_one("reprojection");
+}
+
+TEST_F(DataParallelTraining, TwoRanksOfSixteenTrainAsOneProcessOfThirtyTwoWithWeightedReprojection) {
+  expect_two_ranks_train_as_one("weighted-reprojection");
 }
 
 // torchrun starts the ranks as `geomloss launch` does (its standalone rendezvous: rank 0 hosts
