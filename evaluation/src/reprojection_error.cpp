@@ -14,16 +14,15 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }  // namespace
 
-bool ReprojectionError::failed() const { return available() && std::isinf(median_px); }
+bool ReprojectionError::failed() const { return available() && in_view == 0; }
 
 ReprojectionError reprojection_error(const std::vector<Eigen::Vector3d>& points,
                                      const sfm::PinholeIntrinsics& intrinsics, bool localized,
                                      const Eigen::Vector3d& predicted_centre, const Eigen::Vector4d& predicted_q,
                                      const Eigen::Vector3d& label_centre, const Eigen::Vector4d& label_q) {
-  if (points.empty()) return {};
-  if (intrinsics.width == 0 || intrinsics.height == 0) {
-    throw std::invalid_argument("reprojection_error: the camera has no image size");
-  }
+  // Without an image size (a model that does not record it) "in view" has no meaning: n/a, as
+  // for an image without observations (summary.json counts both).
+  if (points.empty() || intrinsics.width == 0 || intrinsics.height == 0) return {};
   const PinholeIntrinsics K = intrinsics.pinhole();
   const ImageBounds image = ImageBounds::pixels(static_cast<double>(intrinsics.width),
                                                 static_cast<double>(intrinsics.height));

@@ -130,6 +130,11 @@ EvalSummary summary_from_json(const nlohmann::json& j, const std::string& path) 
     s.accuracy.emplace_back(t, fraction);
   }
   // Version 2's keys; a version-1 file has none of them (not available).
+  const auto version = j.find("geomloss_eval");
+  const bool version2 = version != j.end() && version->is_number_integer() && version->get<int>() >= 2;
+  if (version2 && !j.contains("reprojection_images")) {
+    throw sfm::FormatError(path, "missing key 'reprojection_images' (a version-2 summary has the reprojection error)");
+  }
   if (j.contains("reprojection_images")) {
     s.reprojection_images = count("reprojection_images");
     s.reprojection_failed = count("reprojection_failed");

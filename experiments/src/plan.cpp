@@ -196,7 +196,10 @@ std::string Plan::schedule(const PlanMethod& m) const {
   std::string own = fmt::format("{} {} iterations x batch {} at lr {}", m.loss, get("iterations", "?"),
                                 get("batch", "64"), get("lr", "0.0001"));
   const std::string s_lr = option_value(o, "s-lr");
-  if (m.loss == "sigma" && !s_lr.empty() && s_lr != "0") own += " (s_x, s_q at " + s_lr + ")";
+  if (!s_lr.empty() && s_lr != "0") {
+    if (m.loss == "sigma") own += " (s_x, s_q at " + s_lr + ")";
+    if (m.loss == "weighted-reprojection") own += " (s_x, s_q, s_g at " + s_lr + ")";
+  }
   const std::string lr_drop = option_value(o, "lr-drop");
   if (!lr_drop.empty() && lr_drop != "0") {
     own += fmt::format(", the last {:g} % at a tenth of that lr", 100 * std::stod(lr_drop));

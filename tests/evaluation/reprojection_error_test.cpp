@@ -74,12 +74,24 @@ TEST(evaluation_reprojection_error, FailuresAndNotAvailable) {
   EXPECT_FALSE(e.available());
   EXPECT_FALSE(e.failed());
   EXPECT_TRUE(std::isnan(e.median_px));
-  // A camera without an image size cannot say what is in view.
+  // A camera without an image size cannot say what is in view: not available either.
   sfm::PinholeIntrinsics no_size = camera();
   no_size.width = 0;
-  EXPECT_THROW(reprojection_error(kPoints, no_size, true, Eigen::Vector3d::Zero(), kIdentity, Eigen::Vector3d::Zero(),
-                                  kIdentity),
-               std::invalid_argument);
+  EXPECT_FALSE(reprojection_error(kPoints, no_size, true, Eigen::Vector3d::Zero(), kIdentity, Eigen::Vector3d::Zero(),
+                                  kIdentity)
+                   .available());
+  // Two of the three points behind the predicted camera: an infinite median, yet not a failure
+  // while a point is in view. At z = 7.5 turned round (180 degrees about y), the camera sees
+  // (0,1,5) at depth 2.5, (u, v) = (50, 80) on the image's edge, 20 px from the label's (50, 60);
+  // the two at z = 10 are behind it.
+  e = at({0, 0, 7.5}, Eigen::Vector4d(0, 0, 1, 0));
+  EXPECT_EQ(e.visible, 3u);
+  EXPECT_EQ(e.in_view, 1u);
+  EXPECT_FALSE(e.failed());
+  EXPECT_EQ(e.median_px, kInf);
+  EXPECT_NEAR(e.mean_px, 20, 1e-9);
+  e = at({0, 0, 11});  // beyond every point, looking away from them all
+  EXPECT_TRUE(e.failed());
 }
 
 TEST(evaluation_reprojection_error, InViewCountsOnlyPointsInsideTheImage) {

@@ -128,8 +128,9 @@ TEST_F(Training, ReprojectionFineTuningFromSigmaFalls) {
   EXPECT_LT(mean_loss(log, 17, 20), 0.85 * mean_loss(log, 0, 3));
   EXPECT_GT(log.back()["points_used"].get<double>(), 0.2);
   // Its pixel loss falls; whether it finished depends on L_x over the first and last tenths of
-  // the log (2 lines each), recomputed here: on this small street it rises (issue 23), and the
-  // run says so.
+  // the log (2 lines each), recomputed here: on this small street it rises (12.28 -> 12.33 on the
+  // development machine, the same in every run there), and the run says so. The rise is small,
+  // so the test follows the log rather than assuming its sign on every platform.
   ASSERT_FALSE(r.stages.empty());
   const bool position_rose = mean_loss(log, 18, 20, "loss_x") > mean_loss(log, 0, 2, "loss_x");
   if (position_rose) {

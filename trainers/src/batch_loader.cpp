@@ -104,20 +104,26 @@ Batch assemble(const std::vector<PoseSample>& samples, std::vector<std::size_t> 
       const CropGeometry g = crop_geometry(full_w, full_h, options.resize, crop, x0, y0);
       const geomloss::PinholeIntrinsics kc = crop_intrinsics(k_full, g).pinhole();
       // The rectangle a projection must fall in, in the crop's pixels: the crop, or the whole
-      // resized image around it.
+      // resized image around it; then in the coordinates of the op's K (with K = I, the normalised
+      // coordinates of the real camera), where the op tests it with the margin.
       const ReprojectionPoints& rule = options.reprojection;
       const ImageBounds pixels = rule.whole_image ? ImageBounds{-static_cast<double>(x0), static_cast<double>(image->width - x0),
                                                                 -static_cast<double>(y0), static_cast<double>(image->height - y0)}
                                                   : ImageBounds::pixels(crop, crop);
+      const geomloss::PinholeIntrinsics k_op = options.identity_intrinsics ? geomloss::PinholeIntrinsics{} : kc;
+      const ImageBounds rectangle = options.identity_intrinsics
+                                        ? ImageBounds{(pixels.u_min - kc.cx) / kc.fx, (pixels.u_max - kc.cx) / kc.fx,
+                                                      (pixels.v_min - kc.cy) / kc.fy, (pixels.v_max - kc.cy) / kc.fy}
+                                        : pixels;
       if (rule.by_label) {
-        // Only the points the label's view of that rectangle shows.
+        // Only the points the label's view of that rectangle shows, by the op's own test.
         const double centre[3] = {s.centre[0], s.centre[1], s.centre[2]};
         const double q_label[4] = {s.q[0], s.q[1], s.q[2], s.q[3]};
         const WorldToCamera<double> label = world_to_camera(centre, q_label);
         for (const auto& p : s.points) {
           const double xyz[3] = {p.x(), p.y(), p.z()};
           double uv[2];
-          if (project_point(label, kc, xyz, 1e-6, uv) && within_bounds(uv[0], uv[1], pixels, 0)) {
+          if (project_point(label, k_op, xyz, 1e-6, uv) && within_bounds(uv[0], uv[1], rectangle, rule.margin)) {
             points.insert(points.end(), {p.x(), p.y(), p.z()});
           }
         }
@@ -125,12 +131,7 @@ Batch assemble(const std::vector<PoseSample>& samples, std::vector<std::size_t> 
         for (const auto& p : s.points) points.insert(points.end(), {p.x(), p.y(), p.z()});
       }
       offsets.push_back(static_cast<std::int64_t>(points.size() / 3));
-      const ImageBounds clip = !rule.by_prediction ? ImageBounds{}
-                               : options.identity_intrinsics
-                                   // K = I: the same rectangle in the normalised coordinates of the real camera.
-                                   ? ImageBounds{(pixels.u_min - kc.cx) / kc.fx, (pixels.u_max - kc.cx) / kc.fx,
-                                                 (pixels.v_min - kc.cy) / kc.fy, (pixels.v_max - kc.cy) / kc.fy}
-                                   : pixels;
+      const ImageBounds clip = rule.by_prediction ? rectangle : ImageBounds{};
       if (options.identity_intrinsics) {
         intrinsics.insert(intrinsics.end(), {1.f, 1.f, 0.f, 0.f});
       } else {

@@ -597,7 +597,11 @@ class TrainingRun {
     if (comm_) {
       // Every rank starts from rank 0's weights (its --pretrained and --init files), and
       // draws its own dropout masks from there on.
-      if (!resume_) broadcast_from_rank0(*comm_, state_tensors());
+      if (!resume_) {
+        broadcast_from_rank0(*comm_, state_tensors());
+        // Rank 0 alone read --init: whether it found an s_g there decides for every rank.
+        s_g_set_ = rank0_decides(s_g_set_);
+      }
       if (!lead_) {
         torch::manual_seed(util::splitmix64(settings_.seed ^ util::splitmix64(static_cast<std::uint64_t>(comm_->rank()) +
                                                                                static_cast<std::uint64_t>(start_iteration_))));
@@ -646,6 +650,7 @@ class TrainingRun {
     for (const auto& b : model_->buffers()) t.push_back(b);
     t.push_back(weighting_->s_x);
     t.push_back(weighting_->s_q);
+    t.push_back(s_g_);
     return t;
   }
 
@@ -701,6 +706,7 @@ class TrainingRun {
     lo.identity_intrinsics = settings_.identity_intrinsics;
     lo.reprojection = reprojection_points(settings_.reprojection_clip, settings_.reprojection_bounds,
                                           settings_.reprojection_mean);
+    lo.reprojection.margin = settings_.margin;
     loader_ = std::make_unique<BatchLoader>(std::move(samples), lo);
     per_epoch_ = loader_->batches_per_epoch();
     const std::int64_t first = settings_.iterations > 0
@@ -752,7 +758,7 @@ class TrainingRun {
     torch::NoGradGuard no_grad;
     weighting_->s_x.fill_(st.s_x);
     weighting_->s_q.fill_(st.s_q);
-    restore_s_g(st);
+    if (std::isnan(settings_.s_g_init)) restore_s_g(st);  // a given --s-g-init wins over the init run's
     note("initialised from " + file.string() + " (iteration " + std::to_string(st.iteration) + ")");
   }
 

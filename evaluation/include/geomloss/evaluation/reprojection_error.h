@@ -12,8 +12,9 @@
 //     [0, width] x [0, height];
 //   - an image with no point in view, or with no pose (a failed query), is a failure: mean and
 //     median +inf;
-//   - an image that observes no point (Dubrovnik's queries, a model without tracks) has no
-//     reprojection error: visible == 0 and both values NaN ("n/a" in per_image.csv).
+//   - an image that observes no point (Dubrovnik's queries, a model without tracks), or whose
+//     camera has no image size, has no reprojection error: visible == 0 and both values NaN
+//     ("n/a" in per_image.csv).
 // A point behind the LABEL camera (possible only in an inconsistent model) is not counted at all.
 #pragma once
 
@@ -35,13 +36,14 @@ struct ReprojectionError {
   double median_px = std::numeric_limits<double>::quiet_NaN();
 
   bool available() const { return visible > 0; }
-  // +inf when the image failed (no pose, or no point in view).
+  // No pose, or no point in view (mean and median are then +inf). An image with points in view
+  // but more than half behind the predicted camera has an infinite median without failing.
   bool failed() const;
 };
 
 // The pose's reprojection error over `points` (world frame of the poses). The image size comes
-// from `intrinsics` (width, height > 0; std::invalid_argument otherwise when points is not
-// empty). `localized` false: a failed image (every point counted, none in view).
+// from `intrinsics` (not available when it is 0). `localized` false: a failed image (every point
+// counted, none in view).
 ReprojectionError reprojection_error(const std::vector<Eigen::Vector3d>& points,
                                      const sfm::PinholeIntrinsics& intrinsics, bool localized,
                                      const Eigen::Vector3d& predicted_centre, const Eigen::Vector4d& predicted_q,

@@ -26,7 +26,7 @@ inline constexpr std::size_t kExactLimit = 40;
 // images) take part: inf - finite is +inf (the largest |d|), inf - inf is dropped as a tie.
 SignedRankTest signed_rank_test(const std::vector<double>& a, const std::vector<double>& b);
 
-// The rule for "A beats B" in one error (position or rotation) over seeds: with 6 or more
+// The rule for "A beats B" in one error (position, rotation or reprojection) over seeds: with 6 or more
 // seeds, A's median error is smaller on every seed; with fewer, the signed-rank test on the
 // per-image errors favours A at p < 0.05 within every seed AND A's median error is the smaller
 // on every seed (the test alone weighs B's large failures and could say "A beats B" beside a

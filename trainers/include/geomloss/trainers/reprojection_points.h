@@ -22,6 +22,9 @@ struct ReprojectionPoints {
   // number of points the batch holds for the image (true; with by_label, those inside the label's
   // bounds), so that a point leaving the predicted view no longer lowers the loss.
   bool over_visible = false;
+  // How far beyond the bounds still counts, in the op's units (pixels, or normalised with K = I):
+  // TrainSettings::margin, which the op gets too, so the label's test is the op's.
+  double margin = 0;
 };
 
 // From the option values "prediction" | "label" | "both", "crop" | "image", "used" | "visible";

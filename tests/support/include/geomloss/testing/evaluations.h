@@ -26,10 +26,6 @@ inline Eigen::Vector4d axis_angle_q(double deg, const Eigen::Vector3d& axis) {
   return {std::cos(half), a.x(), a.y(), a.z()};
 }
 
-// Camera 7 (PINHOLE 640x480); images 1..8 named "frame_N.png" (image 3 is "frame,3.png" to
-// exercise CSV quoting) along a street (world y) at (100, 195 + 1.5 N, 5), upright (world z
-// up) and looking along +x; images 1-6 train, 7-8 test; 40 points on a wall at x = 108. The
-// frame offset is therefore non-zero.
 // A localized result of image `name` with the given label and predicted poses.
 inline PoseResult pose_result(const Eigen::Vector3d& label_centre, const Eigen::Vector4d& label_q,
                               const Eigen::Vector3d& predicted_centre, const Eigen::Vector4d& predicted_q,
@@ -43,6 +39,10 @@ inline PoseResult pose_result(const Eigen::Vector3d& label_centre, const Eigen::
   return r;
 }
 
+// Camera 7 (PINHOLE 640x480); images 1..8 named "frame_N.png" (image 3 is "frame,3.png" to
+// exercise CSV quoting) along a street (world y) at (100, 195 + 1.5 N, 5), upright (world z
+// up) and looking along +x; images 1-6 train, 7-8 test; 40 points on a wall at x = 108. The
+// frame offset is therefore non-zero.
 inline datasets::Dataset make_fixture_dataset(const std::filesystem::path& dir) {
   sfm::Scene scene;
   sfm::Camera camera;
