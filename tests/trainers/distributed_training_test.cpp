@@ -303,6 +303,28 @@ TEST_F(DataParallelTraining, TwoRanksOfSixteenTrainAsOneProcessOfThirtyTwoWithWe
   expect_two_ranks_train_as_one("weighted-reprojection");
 }
 
+// Fine-tuned from a weighted-reprojection run (--init), the ranks start from rank 0's s_g, the
+// one in that run's checkpoint, and keep it equal; a one-process fine-tune starts there too.
+TEST_F(DataParallelTraining, RanksStartFromTheInitRunsLogVarianceOfTheReprojectionTerm) {
+  const auto init = run("weighted_init"), one = run("weighted_ft_1x32"), two = run("weighted_ft_2x16");
+  auto r = one_process("weighted-reprojection", init, 10);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const double s_g = read_log(init).back()["s_g"].get<double>();
+  r = geomloss("train " + options("weighted-reprojection", one, 10) + " --init " + init.string() + " --threads 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = geomloss("launch --nproc 2 --threads-per-proc 1 train " + options("weighted-reprojection", two, 10) + " --init " +
+               init.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto la = read_log(one), lb = read_log(two);
+  ASSERT_EQ(la.size(), lb.size());
+  ASSERT_FALSE(la.empty());
+  // Adam moves s_g by about --lr (1e-3) a step: 5 steps into the fine-tune it is still near the init's.
+  EXPECT_NEAR(la.front()["s_g"].get<double>(), s_g, 0.02);
+  for (std::size_t i = 0; i < la.size(); ++i) {
+    EXPECT_NEAR(la[i]["s_g"].get<double>(), lb[i]["s_g"].get<double>(), 1e-5) << "line " << i;
+  }
+}
+
 // torchrun starts the ranks as `geomloss launch` does (its standalone rendezvous: rank 0 hosts
 // the store; its static one: the agent does, keys under /worker/attempt_0), and they train
 // bit for bit alike.
