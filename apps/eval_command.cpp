@@ -63,8 +63,8 @@ void run_eval(const EvalOptions& o) {
   const std::string scene = o.scene.empty() ? datasets::dataset_name(o.data) : o.scene;
   if (o.mean_pose) {
     const auto predictions = ex::mean_pose_predictions(dataset, o.split);
-    ev::write_eval_dir(o.out, dataset, predictions, ex::mean_pose_info(dataset, scene, o.split), 0.0);
-    const ev::EvalSummary s = ev::summarize(ev::results_against_labels(dataset, predictions));
+    const ev::EvalSummary s =
+        ev::summarize(ev::write_eval_dir(o.out, dataset, predictions, ex::mean_pose_info(dataset, scene, o.split), 0.0));
     std::cout << fmt::format("eval: mean training pose, {} {} images of {}\n", s.count, o.split, scene);
     std::cout << fmt::format("  median error {:.3f} m, {:.2f} deg\n", s.median_position_m, s.median_rotation_deg);
     print_reprojection(s);
@@ -83,8 +83,7 @@ void run_eval(const EvalOptions& o) {
     double total_ms = 0;
     for (const auto& p : given.predictions) total_ms += p.inference_ms;
     const double images_per_s = total_ms > 0 ? 1000.0 * given.predictions.size() / total_ms : 0.0;
-    ev::write_eval_dir(o.out, dataset, given.predictions, info, images_per_s);
-    const ev::EvalSummary s = ev::summarize(ev::results_against_labels(dataset, given.predictions));
+    const ev::EvalSummary s = ev::summarize(ev::write_eval_dir(o.out, dataset, given.predictions, info, images_per_s));
     std::cout << fmt::format("eval: {} from {}, {} {} images of {}\n", label, o.predictions, s.count, o.split, scene);
     if (!given.missing.empty()) {
       std::cout << fmt::format("  {} images of the split have no line in {} and count as failed (first: {})\n",
@@ -130,9 +129,7 @@ void run_eval(const EvalOptions& o) {
                             "points used, over {} images\n",
                             o.reprojection_loss_of, fed.norm, at.loss, 100 * at.points_used, at.images);
   }
-  ev::write_eval_dir(o.out, dataset, r.predictions, r.info, r.images_per_s);
-
-  const ev::EvalSummary s = ev::summarize(ev::results_against_labels(dataset, r.predictions));
+  const ev::EvalSummary s = ev::summarize(ev::write_eval_dir(o.out, dataset, r.predictions, r.info, r.images_per_s));
   std::cout << fmt::format("eval: {} ({}), {} {} images of {}\n", r.info.method_label,
                            r.info.converged ? r.run_status : "not converged", s.count, o.split, scene);
   print_errors(s);

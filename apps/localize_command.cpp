@@ -48,9 +48,8 @@ void run_retrieval(const LocalizeOptions& o, const datasets::Dataset& dataset) {
   const std::size_t n = run.predictions.size();
   const double images_per_s = total_ms > 0 ? 1000.0 * n / total_ms : 0.0;
   const std::string scene = o.scene.empty() ? datasets::dataset_name(o.data) : o.scene;
-  evaluation::write_eval_dir(o.out, dataset, run.predictions, ex::retrieval_info(dataset, scene, o.split, run.settings),
-                             images_per_s);
-  const evaluation::EvalSummary s = evaluation::summarize(evaluation::results_against_labels(dataset, run.predictions));
+  const evaluation::EvalSummary s = evaluation::summarize(evaluation::write_eval_dir(
+      o.out, dataset, run.predictions, ex::retrieval_info(dataset, scene, o.split, run.settings), images_per_s));
   std::cout << fmt::format("geomloss localize --retrieval: {} {} images against {} training images; wrote {}\n", n,
                            o.split, dataset.train.size(), o.out);
   std::cout << fmt::format("  median error {:.4g} m, {:.4g} deg; {:.2f} ms per image\n", s.median_position_m,
@@ -93,10 +92,8 @@ void run_localize(const LocalizeOptions& o) {
   const std::size_t n = run.predictions.size();
   const double images_per_s = run.total_ms > 0 ? 1000.0 * n / run.total_ms : 0.0;
   const std::string scene = o.scene.empty() ? datasets::dataset_name(o.data) : o.scene;
-  evaluation::write_eval_dir(o.out, dataset, run.predictions, ex::baseline_info(dataset, scene, o.split, run.settings),
-                             images_per_s);
-
-  const evaluation::EvalSummary s = evaluation::summarize(evaluation::results_against_labels(dataset, run.predictions));
+  const evaluation::EvalSummary s = evaluation::summarize(evaluation::write_eval_dir(
+      o.out, dataset, run.predictions, ex::baseline_info(dataset, scene, o.split, run.settings), images_per_s));
   std::cout << fmt::format("geomloss localize: {} {} images, {} localised, {} failed; wrote {}\n", n, o.split,
                            n - run.failed, run.failed, o.out);
   std::cout << fmt::format("  median error {:.4g} m, {:.4g} deg; {:.1f} ms per image ({:.2f} img/s); map {:.1f} s\n",

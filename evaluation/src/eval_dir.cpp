@@ -354,8 +354,7 @@ std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,
   results.reserve(predictions.size());
   for (std::size_t k = 0; k < predictions.size(); ++k) {
     const Prediction& p = predictions[k];
-    const auto it = id_of_name.find(p.image);
-    const sfm::Image& image = dataset.scene.images.at(it->second);
+    const sfm::Image& image = dataset.scene.images.at(ids[k]);
     PoseResult r;
     r.image = p.image;
     r.localized = p.localized;
@@ -376,7 +375,7 @@ std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,
   return results;
 }
 
-void write_eval_dir(const fs::path& eval_dir, const datasets::Dataset& dataset,
+std::vector<PoseResult> write_eval_dir(const fs::path& eval_dir, const datasets::Dataset& dataset,
                     const std::vector<Prediction>& predictions, const EvalInfo& info,
                     double images_per_s) {
   const nlohmann::json info_json = info.to_json();
@@ -427,6 +426,7 @@ void write_eval_dir(const fs::path& eval_dir, const datasets::Dataset& dataset,
   const fs::path images_path = eval_dir / "predicted_images.txt";
   sfm::write_colmap_images_text(predicted, images_txt, images_path.string());
   write_text_file(images_path, images_txt.str());
+  return results;
 }
 
 EvalRecord read_eval_dir(const fs::path& eval_dir) {

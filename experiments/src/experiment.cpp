@@ -184,18 +184,19 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
         const std::string tag = fmt::format("{}: {} (seed {})", d.name, m.name, seed);
         steps.run(tag + ": train", args, run, run / "summary.json", StepKind::kTraining);
         const fs::path eval = at.eval(d.name, m, seed);
-        steps.run(tag + ": eval",
-                  {"eval", "--data", data_dir, "--run", run.string(), "--out", eval.string(), "--scene", d.name,
-                   "--label", m.label, "--threads", threads, "--quiet"},
-                  eval, eval / "summary.json");
-        evals[d.name][m.name].push_back(read_seed_evaluation(eval, seed));
+        // The run evaluated on a split ("" for the test split: its command line, the cache key, has no --split).
+        const auto evaluate = [&](const std::string& step, const std::string& split, const fs::path& out) {
+          std::vector<std::string> args = {"eval", "--data", data_dir, "--run", run.string()};
+          if (!split.empty()) args.insert(args.end(), {"--split", split});
+          args.insert(args.end(), {"--out", out.string(), "--scene", d.name, "--label", m.label, "--threads", threads,
+                                   "--quiet"});
+          steps.run(tag + ": " + step, args, out, out / "summary.json");
+          return read_seed_evaluation(out, seed);
+        };
+        evals[d.name][m.name].push_back(evaluate("eval", "", eval));
         if (train_split) {
-          const fs::path on_train = at.train_eval(d.name, m, seed);
-          steps.run(tag + ": eval on the training images",
-                    {"eval", "--data", data_dir, "--run", run.string(), "--split", "train", "--out", on_train.string(),
-                     "--scene", d.name, "--label", m.label, "--threads", threads, "--quiet"},
-                    on_train, on_train / "summary.json");
-          train_evals[d.name][m.name].push_back(read_seed_evaluation(on_train, seed));
+          train_evals[d.name][m.name].push_back(
+              evaluate("eval on the training images", "train", at.train_eval(d.name, m, seed)));
         }
       }
     }

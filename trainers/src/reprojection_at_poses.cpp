@@ -45,9 +45,7 @@ ReprojectionAtPoses reprojection_loss_at_poses(const TrainSettings& settings, co
   lo.shuffle = false;
   lo.cache_mib = 0;
   lo.identity_intrinsics = settings.identity_intrinsics;
-  lo.reprojection =
-      reprojection_points(settings.reprojection_clip, settings.reprojection_bounds, settings.reprojection_mean);
-  lo.reprojection.margin = settings.margin;
+  lo.reprojection = reprojection_points_of(settings);
   BatchLoader loader(samples, lo);
   double numerator = 0, images = 0, used = 0, total = 0;
   for (std::int64_t i = 0; i < loader.batches_per_epoch(); ++i) {

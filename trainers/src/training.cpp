@@ -47,6 +47,12 @@ bool uses_points(LossKind loss) {
 
 bool learns_weighting(LossKind loss) { return loss == LossKind::kSigma || loss == LossKind::kWeightedReprojection; }
 
+ReprojectionPoints reprojection_points_of(const TrainSettings& s) {
+  ReprojectionPoints p = reprojection_points(s.reprojection_clip, s.reprojection_bounds, s.reprojection_mean);
+  p.margin = s.margin;
+  return p;
+}
+
 std::string loss_name(LossKind loss) {
   switch (loss) {
     case LossKind::kBeta: return "beta";
@@ -220,7 +226,7 @@ void validate(const TrainSettings& s) {
   if (s.device != "cpu" && s.device.rfind("cuda", 0) != 0) fail("--device must be cpu or cuda[:N]");
   parse_backbone(s.backbone);
   geomloss::Norm::parse(s.norm);
-  reprojection_points(s.reprojection_clip, s.reprojection_bounds, s.reprojection_mean);
+  reprojection_points_of(s);
 }
 
 torch::Device pick_device(const std::string& name) {
@@ -249,8 +255,9 @@ struct LocalLoss {
 
 // The stage's loss terms on one batch, from the libgeomloss ops (CPU kernels: the network's
 // outputs come to the CPU, and autograd carries the gradient back to the device).
-LocalLoss local_loss(LossKind loss, const TrainSettings& s, const PoseOutput& out, const Batch& b,
-                     torch_ops::HomoscedasticWeighting& weighting) {
+// `rule`: the loader's (reprojection_points_of the settings), decided once per run.
+LocalLoss local_loss(LossKind loss, const TrainSettings& s, const ReprojectionPoints& rule, const PoseOutput& out,
+                     const Batch& b, torch_ops::HomoscedasticWeighting& weighting) {
   const auto x = out.x.to(torch::kCPU);
   const auto q = out.q.to(torch::kCPU);
   LocalLoss r;
@@ -267,9 +274,7 @@ LocalLoss local_loss(LossKind loss, const TrainSettings& s, const PoseOutput& ou
     case LossKind::kWeightedReprojection: {
       auto [per_image, count] = torch_ops::reprojection_loss(
           x, q, b.x, b.q, b.points, b.offsets, b.intrinsics, b.image_bounds, s.norm, s.margin);
-      const ReprojectionTerms t = reprojection_terms(
-          per_image, count, b.offsets,
-          reprojection_points(s.reprojection_clip, s.reprojection_bounds, s.reprojection_mean).over_visible);
+      const ReprojectionTerms t = reprojection_terms(per_image, count, b.offsets, rule.over_visible);
       if (loss == LossKind::kReprojection) {
         r.numerator = t.numerator;
         r.count = t.images;
@@ -704,9 +709,7 @@ class TrainingRun {
     lo.workers = settings_.workers;
     lo.cache_mib = settings_.cache_mib;
     lo.identity_intrinsics = settings_.identity_intrinsics;
-    lo.reprojection = reprojection_points(settings_.reprojection_clip, settings_.reprojection_bounds,
-                                          settings_.reprojection_mean);
-    lo.reprojection.margin = settings_.margin;
+    lo.reprojection = reprojection_points_of(settings_);
     loader_ = std::make_unique<BatchLoader>(std::move(samples), lo);
     per_epoch_ = loader_->batches_per_epoch();
     const std::int64_t first = settings_.iterations > 0
@@ -867,7 +870,7 @@ class TrainingRun {
       // As DistributedDataParallel's broadcast_buffers: rank 0's running statistics.
       if (comm_) broadcast_from_rank0(*comm_, model_->buffers());
       const PoseOutput out = model_->forward(b.images.to(device_));
-      const LocalLoss local = local_loss(loss, settings_, out, b, weighting_);
+      const LocalLoss local = local_loss(loss, settings_, loader_->options().reprojection, out, b, weighting_);
       const bool poisoned = hooks_.poison_iteration == it + 1;
       StepLosses l = comm_ ? data_parallel_loss(loss, local, poisoned, *comm_) : single_process_loss(loss, local, poisoned);
       if (loss == LossKind::kWeightedReprojection) {

@@ -156,7 +156,9 @@ std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,
 // left out of it (they have no pose). Throws std::invalid_argument for an unknown method, an
 // image not in the dataset or listed twice, a localized prediction with a non-finite or zero
 // quaternion, or mismatched extra columns; std::runtime_error when a file cannot be written.
-void write_eval_dir(const std::filesystem::path& eval_dir, const datasets::Dataset& dataset,
+// Returns the results it wrote (results_against_labels), so a caller that prints a summary does
+// not compute the reprojection errors again.
+std::vector<PoseResult> write_eval_dir(const std::filesystem::path& eval_dir, const datasets::Dataset& dataset,
                     const std::vector<Prediction>& predictions, const EvalInfo& info,
                     double images_per_s);
 

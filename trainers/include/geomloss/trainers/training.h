@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "geomloss/trainers/distributed_options.h"
+#include "geomloss/trainers/reprojection_points.h"
 
 namespace geomloss::trainers {
 
@@ -122,6 +123,10 @@ inline bool converged(RunStatus status) { return status == RunStatus::kFinished;
 // bring L_x down by 10 %, and as a fine-tune (from_init) not raise L_x. Fewer than 6 lines: only
 // the points are checked.
 std::string convergence_problem(const std::vector<nlohmann::json>& log, bool from_init, bool reprojection);
+
+// The settings' --reprojection-clip, --reprojection-bounds, --reprojection-mean and --margin as the
+// batch loader and the loss use them (std::invalid_argument for an unknown value).
+ReprojectionPoints reprojection_points_of(const TrainSettings& settings);
 
 // One progress report (for the progress line).
 struct TrainProgress {
