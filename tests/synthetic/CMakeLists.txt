@@ -23,7 +23,7 @@ target_compile_definitions(synthetic_synth_command_test PRIVATE GEOMLOSS_BINARY=
 add_dependencies(synthetic_synth_command_test geomloss)
 
 # The real `colmap` binary reconstructs 40 renders spread over the street's default walks, on
-# scene seeds 1, 2 and 3 (skips when colmap is not on PATH; 2-3 minutes per seed on 2 cores).
+# scene seeds 1, 2 and 3 (skips when colmap is not on PATH; about a minute per seed on 2 cores).
 # One ctest entry per seed, registered with add_test so that each carries both labels
 # (ctest -L colmap, -LE slow).
 add_executable(synthetic_colmap_test synthetic_colmap_test.cpp)

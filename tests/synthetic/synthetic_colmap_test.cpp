@@ -1,13 +1,22 @@
 // The street is a scene a real SfM pipeline rebuilds, as Cambridge's walks are: the real
 // `colmap` 3.8 binary (feature_extractor, exhaustive_matcher, mapper, all on the CPU, COLMAP's
-// default options) reconstructs 40 renders spread over the preset's default training walks, as
+// default options but at most 1024 SIFT features per image) reconstructs 40 renders spread over
+// the preset's default training walks, as
 // `geomloss synth --preset street --seed S --train 40 --test 0 --width 640 --height 480` writes
 // them, registering >= 80 % of them in one model, on scene seeds 1, 2 and 3 (one ctest entry
 // each). Registered means in its place too: after a similarity alignment of COLMAP's camera
 // centres to ours (Eigen::umeyama) within 2 % of the training cameras' extent of its true
 // centre; the median centre error is under 1 % of it, and COLMAP's refined focal length agrees
-// with ours. Skips when `colmap` is not on PATH. Labels "colmap;slow" (about 2-3 minutes
-// per seed on 2 cores). GEOMLOSS_KEEP_COLMAP_DIR=1 keeps the working folder (printed) for a look.
+// with ours. Skips when `colmap` is not on PATH. Labels "colmap;slow" (about a minute per seed
+// on 2 cores). GEOMLOSS_KEEP_COLMAP_DIR=1 keeps the working folder (printed) for a look.
+//
+// Why 1024 features: CPU matching costs about linearly in the features per image (the renders
+// give 1700-4000 by default: 80 s of exhaustive matching per seed, 170 s under CI's load), and
+// COLMAP's matching and mapping with 2 threads are not deterministic, so the bar needs margin.
+// Measured on 22 December 2026, 1024 features, seeds 1-3 with COLMAP's --random_seed 0-3 (12
+// runs): 36-39 of 40 placed, median centre error 0.11-0.19 % of the extent, focal within 0.4 %,
+// matching 41 s; with first_octave 0 instead (825 features) seed 3 registered only 22. The
+// default 8192 once put 36 in one model but only 8 in their places (CI, seed 1).
 #include <unistd.h>
 
 #include <algorithm>
@@ -109,7 +118,7 @@ TEST_P(SyntheticColmap, ColmapRegistersFortySpreadRendersInOneModelAndItsCentres
   colmap("feature_extractor --database_path '" + db.string() + "' --image_path '" + images.string() +
              "' --ImageReader.camera_model PINHOLE --ImageReader.single_camera 1 --ImageReader.camera_params " +
              params.str() +
-             " --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads 2",
+             " --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads 2 --SiftExtraction.max_num_features 1024",
          dir / "extract.log");
   if (HasFatalFailure()) return;
   colmap("exhaustive_matcher --database_path '" + db.string() +
