@@ -32,6 +32,7 @@ geomloss_add_library(experiments STATIC
     src/plan.cpp
     src/scene_difficulty.cpp
     src/weighting_check.cpp
+    src/run_length.cpp
     src/experiment.cpp
     ${GEOMLOSS_PLANS_HEADER}
   PUBLIC geomloss::datasets geomloss::evaluation geomloss::localizer nlohmann_json::nlohmann_json

@@ -1,5 +1,7 @@
-// Error CDFs, training curves and the beta sweep (plots.h); the map is camera_map.cpp.
+// Error CDFs, training curves, the beta sweep, error directions and errors against training
+// length (plots.h); the map is camera_map.cpp.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -182,6 +184,63 @@ PlotFiles plot_error_directions(const std::vector<PoseResult>& results, const st
   PlotOptions wide = options;
   wide.width = std::max(options.width, 1100);
   wide.height = std::min(options.height, 500);
+  return detail::render_with_gnuplot(body, stem, wide);
+}
+
+PlotFiles plot_errors_against_length(const std::vector<LengthSeries>& series, const std::string& title,
+                                     const std::string& units, const std::filesystem::path& stem,
+                                     const PlotOptions& options) {
+  // rows[panel][series]: (iterations, error) sorted by iterations.
+  const std::array<double LengthPoint::*, 3> fields = {&LengthPoint::position, &LengthPoint::rotation_deg,
+                                                       &LengthPoint::reprojection_px};
+  std::array<std::vector<std::vector<std::vector<double>>>, 3> rows;
+  double lo = std::numeric_limits<double>::infinity(), hi = 0;
+  for (std::size_t panel = 0; panel < 3; ++panel) {
+    for (const LengthSeries& s : series) {
+      std::vector<LengthPoint> points = s.points;
+      std::sort(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.iterations < b.iterations; });
+      std::vector<std::vector<double>> kept;
+      for (const LengthPoint& p : points) {
+        if (!(p.iterations > 0) || !std::isfinite(p.iterations) || !std::isfinite(p.*fields[panel])) continue;
+        kept.push_back({p.iterations, p.*fields[panel]});
+        lo = std::min(lo, p.iterations);
+        hi = std::max(hi, p.iterations);
+      }
+      rows[panel].push_back(kept);
+    }
+  }
+  if (!(hi > 0)) {
+    throw std::invalid_argument("plot_errors_against_length: no point with positive iterations and a finite error");
+  }
+  const std::array<std::string, 3> names = {"position", "rotation", "reprojection"};
+  const std::array<std::string, 3> y_labels = {"median position error (" + units + ")", "median rotation error (deg)",
+                                               "median reprojection error (px)"};
+  std::string body;
+  for (std::size_t panel = 0; panel < 3; ++panel) {
+    for (std::size_t k = 0; k < series.size(); ++k) {
+      if (!rows[panel][k].empty()) body += data_block(names[panel] + std::to_string(k), rows[panel][k]);
+    }
+  }
+  body += "set multiplot layout 1,3 title " + gnuplot_quote(title) + "\n";
+  for (std::size_t panel = 0; panel < 3; ++panel) {
+    body += "set logscale x\nset xlabel 'iterations'\nset ylabel " + gnuplot_quote(y_labels[panel]) +
+            "\nset grid\nset key below\nset yrange [0:*]\nset offsets 0, 0, graph 0.08, 0\n" +
+            fmt::format("set xrange [{:.9g}:{:.9g}]\n", lo / 1.3, hi * 1.3);
+    std::string plot;
+    for (std::size_t k = 0; k < series.size(); ++k) {
+      if (rows[panel][k].empty()) continue;
+      plot += fmt::format("{}${}{} using 1:2 with linespoints pt 7 {} title {}", plot.empty() ? "plot " : ", ",
+                          names[panel], k, line_style(k), gnuplot_quote(series[k].label));
+    }
+    // gnuplot cannot plot nothing: an empty panel draws a constant above its range and says why.
+    body += plot.empty() ? "set yrange [0:1]\nset label 1 'no finite value' at graph 0.5, 0.5 center\nplot 2 notitle\n"
+                           "unset label 1\n"
+                         : plot + "\n";
+  }
+  body += "unset multiplot\n";
+  PlotOptions wide = options;
+  wide.width = std::max(options.width, 1500);
+  wide.height = std::min(options.height, 520);
   return detail::render_with_gnuplot(body, stem, wide);
 }
 

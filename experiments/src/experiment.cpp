@@ -16,6 +16,7 @@
 #include "geomloss/evaluation/results.h"
 #include "geomloss/evaluation/tables_report.h"
 #include "geomloss/experiments/aggregate.h"
+#include "geomloss/experiments/run_length.h"
 #include "geomloss/experiments/scene_difficulty.h"
 #include "geomloss/experiments/step_runner.h"
 #include "geomloss/experiments/weighting_check.h"
@@ -38,12 +39,11 @@ std::vector<std::string> train_args(const TrainOptions& options) {
   return args;
 }
 
-std::string option_or(const TrainOptions& options, const std::string& name, const std::string& fallback) {
-  std::string v = fallback;
-  for (const auto& [k, value] : options) {
-    if (k == name) v = value;
-  }
-  return v;
+// `name` set to `value`: in its place when present (the command line's order is the cache key).
+void set_option(TrainOptions& options, const std::string& name, const std::string& value) {
+  const auto it = std::find_if(options.begin(), options.end(), [&](const auto& kv) { return kv.first == name; });
+  if (it != options.end()) it->second = value;
+  else options.emplace_back(name, value);
 }
 
 // Where every step of the plan writes.
@@ -178,7 +178,12 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
         std::vector<std::string> args = {"train", "--data", data_dir, "--loss", m.loss, "--seed", std::to_string(seed)};
         if (!m.init.empty()) args.insert(args.end(), {"--init", at.run(d.name, seed, m.init).string()});
         if (!m.pretrained.empty()) args.insert(args.end(), {"--pretrained", weights.at(m.pretrained).string()});
-        const std::vector<std::string> options = train_args(plan.train_options(m));
+        TrainOptions own = plan.train_options(m);
+        // The equal-budget control of a run until converged: as long as that run of this seed took.
+        if (!m.iterations_of.empty()) {
+          set_option(own, "iterations", std::to_string(iterations_run(at.run(d.name, seed, m.iterations_of))));
+        }
+        const std::vector<std::string> options = train_args(own);
         args.insert(args.end(), options.begin(), options.end());
         args.insert(args.end(), {"--threads", threads, "--quiet", "--out", run.string()});
         const std::string tag = fmt::format("{}: {} (seed {})", d.name, m.name, seed);
@@ -407,6 +412,33 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
       fmt::join(plan.seeds.begin(), plan.seeds.end(), ", "), seconds,
       std::count_if(steps.records().begin(), steps.records().end(), [](const StepRecord& r) { return r.cached; }),
       steps.records().size(), plan.seeds.front())}};
+
+  // Errors against training length: each length series at the iterations its runs took.
+  nlohmann::json lengths = nlohmann::json::object();
+  for (const PlanDataset& d : plan.datasets) {
+    if (plan.against_iterations.empty()) break;
+    std::vector<ev::LengthSeries> curves;
+    for (const PlanLengthSeries& s : plan.against_iterations) {
+      ev::LengthSeries curve{s.label, {}};
+      nlohmann::json points = nlohmann::json::array();
+      for (const std::string& name : s.methods) {
+        std::vector<double> iterations;
+        for (std::uint64_t seed : plan.seeds) iterations.push_back(static_cast<double>(iterations_run(at.run(d.name, seed, name))));
+        const MethodAggregate a = aggregate(evals.at(d.name).at(name), thresholds.at(d.name));
+        curve.points.push_back({ev::median(iterations), a.position_m.median, a.rotation_deg.median, a.reprojection_px.median});
+        points.push_back({{"method", name}, {"iterations_per_seed", iterations},
+                          {"median_position_m", a.position_m.median}, {"median_rotation_deg", a.rotation_deg.median},
+                          {"median_reprojection_px", number_or_null(a.reprojection_px.median)}});
+      }
+      curves.push_back(std::move(curve));
+      lengths[d.name][s.label] = points;
+    }
+    const std::string caption = fmt::format(
+        "{}: median test errors against the iterations trained (each point the median over seeds)", d.name);
+    report.key_figures.push_back(
+        {caption, ev::plot_errors_against_length(curves, caption, "m", at.root / "plots" / ("against_iterations_" + d.name))});
+  }
+  if (!plan.against_iterations.empty()) summary["against_iterations"] = lengths;
 
   // Detailed tables and plots: the first seed's runs and every predictor.
   std::vector<fs::path> detail_dirs;

@@ -130,6 +130,10 @@ std::string option_value(const TrainOptions& options, const std::string& name) {
   return value;
 }
 
+bool has_option(const TrainOptions& options, const std::string& name) {
+  return std::any_of(options.begin(), options.end(), [&](const auto& kv) { return kv.first == name; });
+}
+
 std::string method_label(const PlanMethod& m, const Plan& plan) {
   switch (m.kind) {
     case MethodKind::kMeanPose: return "mean training pose";
@@ -146,6 +150,37 @@ std::string method_label(const PlanMethod& m, const Plan& plan) {
   else if (m.loss == "reprojection") label += " from scratch";
   if (!m.pretrained.empty()) label += " (pretrained)";
   return label;
+}
+
+// "iterations_of": an earlier one-stage training from the same start at the same batch, so the
+// two networks see the same images; the length is that run's, so this method sets none.
+void check_iterations_of(const PlanReader& r, const Plan& plan, const PlanMethod& pm, const std::string& f) {
+  const std::string field = f + ".iterations_of";
+  const auto it = std::find_if(plan.methods.begin(), plan.methods.end(),
+                               [&](const PlanMethod& o) { return o.name == pm.iterations_of; });
+  if (it == plan.methods.end() || it->kind != MethodKind::kTrain) {
+    r.fail(field, "'" + pm.iterations_of + "' is not a trained method listed before this one");
+  }
+  if (!it->iterations_of.empty()) r.fail(field, "'" + pm.iterations_of + "' takes its length from another method");
+  if (it->init != pm.init || it->pretrained != pm.pretrained) {
+    r.fail(field, "'" + pm.iterations_of + "' starts from a different network (init or pretrained): equal iterations "
+                  "would not be an equal budget");
+  }
+  const std::string batch = option_value(plan.train_options(pm), "batch");
+  const std::string theirs = option_value(plan.train_options(*it), "batch");
+  if (batch != theirs) r.fail(field, "'" + pm.iterations_of + "' trains at batch " + (theirs.empty() ? "64" : theirs) +
+                                         ", this method at " + (batch.empty() ? "64" : batch));
+  if (has_option(plan.train_options(*it), "two-step")) {
+    r.fail(field, "'" + pm.iterations_of + "' trains in two stages: give a one-stage method");
+  }
+  // The plan's iterations are replaced by the run's count; nothing else may set a length.
+  if (has_option(pm.train, "iterations")) r.fail(f + ".train.iterations", "the length comes from 'iterations_of'");
+  for (const char* other : {"epochs", "until-converged", "two-step"}) {
+    if (has_option(plan.train_options(pm), other)) {
+      r.fail(f, std::string("'") + other + "' (here or in the plan's train options) cannot be combined with "
+                "'iterations_of': the length comes from that method's run");
+    }
+  }
 }
 
 }  // namespace
@@ -173,14 +208,15 @@ TrainOptions Plan::train_options(const PlanMethod& m) const {
 
 std::int64_t Plan::images_seen(const PlanMethod& m) const {
   if (m.kind != MethodKind::kTrain) return 0;
+  // The same init and batch as that method (parse_plan checks): the same count.
+  if (!m.iterations_of.empty()) return images_seen(method(m.iterations_of));
   const TrainOptions o = train_options(m);
   const std::string iterations = option_value(o, "iterations");
   const std::string batch = option_value(o, "batch");
   if (iterations.empty()) throw std::invalid_argument("method '" + m.name + "' has no iterations");
   std::int64_t images = std::stoll(iterations) * (batch.empty() ? 64 : std::stoll(batch));
   const std::string finetune = option_value(o, "finetune-iterations");
-  const bool two_step = std::any_of(o.begin(), o.end(), [](const auto& kv) { return kv.first == "two-step"; });
-  if (two_step) images += (finetune.empty() || finetune == "0" ? std::stoll(iterations) : std::stoll(finetune)) *
+  if (has_option(o, "two-step")) images += (finetune.empty() || finetune == "0" ? std::stoll(iterations) : std::stoll(finetune)) *
                           (batch.empty() ? 64 : std::stoll(batch));
   if (!m.init.empty()) images += images_seen(method(m.init));
   return images;
@@ -193,8 +229,15 @@ std::string Plan::schedule(const PlanMethod& m) const {
     const std::string v = option_value(o, k);
     return v.empty() ? std::string(fallback) : v;
   };
-  std::string own = fmt::format("{} {} iterations x batch {} at lr {}", m.loss, get("iterations", "?"),
-                                get("batch", "64"), get("lr", "0.0001"));
+  // A run until converged, and its equal-budget control, stop before the count of images given.
+  const bool open_ended = !m.iterations_of.empty() || has_option(o, "until-converged");
+  const std::string length =
+      !m.iterations_of.empty() ? "as many iterations as '" + m.iterations_of + "' took"
+      : has_option(o, "until-converged")
+          ? fmt::format("until the smoothed loss stops falling by {} % in {} iterations, at most {} iterations",
+                        100 * std::stod(get("min-improvement", "0.01")), get("patience", "2000"), get("iterations", "?"))
+          : get("iterations", "?") + " iterations";
+  std::string own = fmt::format("{} {} x batch {} at lr {}", m.loss, length, get("batch", "64"), get("lr", "0.0001"));
   const std::string s_lr = option_value(o, "s-lr");
   if (!s_lr.empty() && s_lr != "0") {
     if (m.loss == "sigma") own += " (s_x, s_q at " + s_lr + ")";
@@ -207,7 +250,7 @@ std::string Plan::schedule(const PlanMethod& m) const {
   const std::string jitter = option_value(o, "color-jitter");
   if (!jitter.empty() && jitter != "0") own += ", colour jitter " + jitter;
   if (!m.pretrained.empty()) own += ", from the weights of pretraining '" + m.pretrained + "'";
-  const std::string here = fmt::format("{}, {} images", own, images_seen(m));
+  const std::string here = fmt::format("{}, {}{} images", own, open_ended ? "at most " : "", images_seen(m));
   if (m.init.empty()) return here;
   return schedule(method(m.init)) + "; then " + here + " in all";
 }
@@ -216,7 +259,7 @@ Plan parse_plan(const json& j, const std::string& path) {
   const PlanReader r(path);
   if (!j.is_object()) r.fail("", "expected a JSON object");
   r.only_keys(j, "", {"geomloss_plan", "title", "seeds", "datasets", "train", "pretraining", "methods", "comparisons",
-                      "figure2", "splits"});
+                      "figure2", "splits", "against_iterations"});
   const json& version = r.at(j, "", "geomloss_plan");
   if (!version.is_number_integer() || version.get<int>() != 1) r.fail("geomloss_plan", "expected 1");
   Plan plan;
@@ -300,7 +343,7 @@ Plan parse_plan(const json& j, const std::string& path) {
     const std::string f = PlanReader::index("methods", i);
     const json& m = methods[i];
     if (!m.is_object()) r.fail(f, "expected an object");
-    r.only_keys(m, f, {"name", "label", "kind", "loss", "init", "pretrained", "train"});
+    r.only_keys(m, f, {"name", "label", "kind", "loss", "init", "pretrained", "train", "iterations_of"});
     PlanMethod pm;
     pm.name = r.string_at(m, f, "name");
     if (pm.name.find('/') != std::string::npos || pm.name == "." || pm.name == "..") {
@@ -335,11 +378,15 @@ Plan parse_plan(const json& j, const std::string& path) {
         r.fail(f + ".pretrained", "'" + pm.pretrained + "' is not a pretraining job of the plan");
       }
       if (m.contains("train")) pm.train = r.train_options(m["train"], f + ".train");
-      if (option_value(plan.train_options(pm), "iterations").empty()) {
+      pm.iterations_of = r.optional_string(m, f, "iterations_of");
+      if (!pm.iterations_of.empty()) {
+        check_iterations_of(r, plan, pm, f);
+      } else if (option_value(plan.train_options(pm), "iterations").empty()) {
         r.fail(f, "a training needs 'iterations' (in its train options or the plan's)");
       }
-    } else if (m.contains("loss") || m.contains("init") || m.contains("train") || m.contains("pretrained")) {
-      r.fail(f, "a " + kind + " method takes no loss, init, pretrained or train options");
+    } else if (m.contains("loss") || m.contains("init") || m.contains("train") || m.contains("pretrained") ||
+               m.contains("iterations_of")) {
+      r.fail(f, "a " + kind + " method takes no loss, init, pretrained, iterations_of or train options");
     }
     pm.label = m.contains("label") ? r.string_at(m, f, "label") : method_label(pm, plan);
     for (std::size_t k = 0; k < plan.methods.size(); ++k) {
@@ -374,6 +421,31 @@ Plan parse_plan(const json& j, const std::string& path) {
                               a, plan.images_seen(ma), b, plan.images_seen(mb)));
       }
       plan.comparisons.emplace_back(a, b);
+    }
+  }
+
+  if (j.contains("against_iterations")) {
+    const json& series = r.array_at(j, "", "against_iterations");
+    if (series.empty()) r.fail("against_iterations", "expected at least one series");
+    for (std::size_t i = 0; i < series.size(); ++i) {
+      const std::string f = PlanReader::index("against_iterations", i);
+      if (!series[i].is_object()) r.fail(f, "expected {\"label\": ..., \"methods\": [...]}");
+      r.only_keys(series[i], f, {"label", "methods"});
+      PlanLengthSeries s;
+      s.label = r.string_at(series[i], f, "label");
+      const json& names = r.array_at(series[i], f, "methods");
+      for (std::size_t k = 0; k < names.size(); ++k) {
+        const std::string fk = PlanReader::index(f + ".methods", k);
+        if (!names[k].is_string()) r.fail(fk, "expected a method's name");
+        const std::string name = names[k].get<std::string>();
+        const auto it = std::find_if(plan.methods.begin(), plan.methods.end(),
+                                     [&](const PlanMethod& m) { return m.name == name; });
+        if (it == plan.methods.end() || it->kind != MethodKind::kTrain) r.fail(fk, "'" + name + "' is not a trained method of the plan");
+        if (std::find(s.methods.begin(), s.methods.end(), name) != s.methods.end()) r.fail(fk, "listed twice");
+        s.methods.push_back(name);
+      }
+      if (s.methods.size() < 2) r.fail(f + ".methods", "expected at least two methods (lengths) per series");
+      plan.against_iterations.push_back(std::move(s));
     }
   }
 

@@ -1,5 +1,5 @@
 // `geomloss experiment` from the command line: a bad plan is an error naming the file and the
-// field, and an experiment killed in the middle of a training step continues that step with
+// field, a control takes the length of a run until converged, and an experiment killed in the middle of a training step continues that step with
 // --resume when it is run again instead of training from the start.
 #include <signal.h>
 #include <sys/types.h>
@@ -95,6 +95,51 @@ TEST(ExperimentCli, TrainSplitEvaluationsAreStepsOfTheirOwn) {
     train_steps += step["name"].get<std::string>() == "tiny: sigma (seed 1): eval on the training images" ? 1 : 0;
   }
   EXPECT_EQ(train_steps, 1u);
+}
+
+// A fine-tune until converged stops before its cap; its control ("iterations_of") then trains
+// exactly as many iterations, read from the fine-tune's summary.json into its command line; the
+// report draws both arms against the iterations each run took.
+TEST(ExperimentCli, ControlTrainsAsLongAsTheRunUntilConverged) {
+  geomloss::testing::TempDir tmp("experiment_cli_lengths");
+  const fs::path plan = tmp.path() / "plan.json";
+  const fs::path out = tmp.path() / "out";
+  write_text(plan, R"({"geomloss_plan": 1, "title": "lengths", "seeds": [1],
+    "datasets": [{"name": "tiny", "synth": {"preset": "street", "seed": 3, "train": 24, "test": 6, "width": 96, "height": 72}}],
+    "train": {"backbone": "compact", "batch": 4, "resize": 40, "crop": 32, "log_every": 10},
+    "methods": [{"name": "sigma", "kind": "train", "loss": "sigma", "train": {"iterations": 20, "lr": 0.001}},
+                {"name": "short", "kind": "train", "loss": "reprojection", "init": "sigma", "train": {"iterations": 10}},
+                {"name": "short-control", "label": "sigma 10 more", "kind": "train", "loss": "sigma", "init": "sigma",
+                 "train": {"iterations": 10}},
+                {"name": "until", "label": "reprojection until converged", "kind": "train", "loss": "reprojection",
+                 "init": "sigma", "train": {"iterations": 400, "until_converged": true, "patience": 20,
+                 "min_improvement": 0.5}},
+                {"name": "as-long", "label": "sigma as long", "kind": "train", "loss": "sigma", "init": "sigma",
+                 "iterations_of": "until"}],
+    "comparisons": [["until", "as-long"]],
+    "against_iterations": [{"label": "control", "methods": ["short-control", "as-long"]},
+                           {"label": "fine-tune", "methods": ["short", "until"]}]})");
+  const auto r = geomloss::testing::run_command(experiment(plan, out));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path runs = out / "runs" / "tiny" / "seed-1";
+  const auto until = nlohmann::json::parse(read_text(runs / "until" / "summary.json"));
+  const int n = until["stages"][0]["iterations"].get<int>();
+  EXPECT_GT(n, 0);
+  EXPECT_LT(n, 400) << "the plateau test should stop it before its cap";
+  EXPECT_THAT(until["stages"][0]["message"].get<std::string>(), HasSubstr("converged"));
+  const auto control = nlohmann::json::parse(read_text(runs / "as-long" / "summary.json"));
+  EXPECT_EQ(control["stages"][0]["iterations"].get<int>(), n);
+  EXPECT_EQ(logged_iterations(runs / "as-long").back(), n);
+  EXPECT_THAT(r.output, HasSubstr("--iterations " + std::to_string(n) + " --threads 1 --quiet --out " +
+                                  (runs / "as-long").string()));
+  const auto record = nlohmann::json::parse(read_text(out / "experiment.json"));
+  const auto& curve = record["against_iterations"]["tiny"]["control"];
+  ASSERT_EQ(curve.size(), 2u);
+  EXPECT_EQ(curve[1]["method"], "as-long");
+  EXPECT_EQ(curve[1]["iterations_per_seed"][0].get<double>(), n);
+  EXPECT_EQ(record["against_iterations"]["tiny"]["fine-tune"][0]["iterations_per_seed"][0].get<double>(), 10);
+  EXPECT_TRUE(fs::exists(out / "plots" / "against_iterations_tiny.png"));
+  EXPECT_THAT(read_text(out / "index.md"), HasSubstr("tiny: median test errors against the iterations trained"));
 }
 
 TEST(ExperimentCli, KilledTrainingStepResumesWhenRunAgain) {

@@ -79,6 +79,33 @@ TEST(evaluation_plots, ErrorDirectionsScatterBothPairsWithTheirCorrelations) {
   EXPECT_THROW(plot_error_directions({failed}, "t", "m", tmp.path() / "none", {}), std::invalid_argument);
 }
 
+// Two arms at three lengths each: both colours drawn in each of the three panels (the script
+// holds each panel's data), a third colour nowhere; a point at 0 iterations or an infinite
+// error is left out, not drawn.
+TEST(evaluation_plots, ErrorsAgainstLengthDrawEachArmInThreePanels) {
+  TempDir tmp("plots");
+  const std::vector<LengthSeries> series = {
+      {"control", {{200, 0.30, 8.1, 30}, {2000, 0.27, 7.0, 25}, {6400, 0.25, 6.5, 24}}},
+      {"fine-tune", {{6400, 0.41, 11.5, 25.5}, {200, 0.34, 8.7, 29}, {2000, 0.40, 11.1, kInf}, {0, 9, 9, 9}}}};
+  const PlotFiles files = plot_errors_against_length(series, "lengths", "m", tmp.path() / "lengths", {});
+  const auto& c = series_colours();
+  expect_plot(files, 1500, 520, {c[0], c[1]});
+  EXPECT_EQ(count_pixels(load(files.png), parse_hex(c[2])), 0);
+  const std::string script = geomloss::testing::read_file_bytes(files.script);
+  // Sorted by iterations; the fine-tune's infinite reprojection error and its 0-iteration point left out.
+  EXPECT_NE(script.find("$position1 << EOD\n200 0.34\n2000 0.4\n6400 0.41\nEOD"), std::string::npos) << script;
+  EXPECT_NE(script.find("$reprojection1 << EOD\n200 29\n6400 25.5\nEOD"), std::string::npos) << script;
+  EXPECT_NE(script.find("median position error (m)"), std::string::npos);
+  EXPECT_NE(script.find("median reprojection error (px)"), std::string::npos);
+  // No reprojection error anywhere (every run failed on some image): that panel says so.
+  const std::vector<LengthSeries> no_pixels = {{"a", {{10, 1, 2, kInf}, {20, 0.5, 1, kInf}}}};
+  const PlotFiles empty = plot_errors_against_length(no_pixels, "no pixels", "m", tmp.path() / "no_pixels", {});
+  expect_plot(empty, 1500, 520, {c[0]});
+  EXPECT_NE(geomloss::testing::read_file_bytes(empty.script).find("no finite value"), std::string::npos);
+  EXPECT_THROW(plot_errors_against_length({{"none", {{0, 1, 1, 1}}}}, "t", "m", tmp.path() / "none", {}),
+               std::invalid_argument);
+}
+
 TEST(evaluation_plots, TrainingCurvesFromALog) {
   TempDir tmp("plots");
   const fs::path log_path = tmp.path() / "log.jsonl";

@@ -139,6 +139,80 @@ TEST(experiments_plan, SplitsToEvaluate) {
   EXPECT_NE(error_of(j).find("is not beta, sigma, reprojection or weighted-reprojection"), std::string::npos);
 }
 
+// A fine-tune until converged and its control "as many iterations as that run took": equal
+// budgets by construction (the cap's count), so they may be compared; anything that would make
+// the two start elsewhere, train at another batch or set a length of its own is refused.
+TEST(experiments_plan, IterationsOfAnotherRunIsAnEqualBudget) {
+  json j = minimal();
+  j["methods"].push_back({{"name", "until"}, {"label", "until converged"}, {"kind", "train"}, {"loss", "reprojection"},
+                          {"init", "sigma"},
+                          {"train", {{"iterations", 500}, {"until_converged", true}, {"patience", 50}}}});
+  j["methods"].push_back({{"name", "as-long"}, {"label", "as long"}, {"kind", "train"}, {"loss", "sigma"}, {"init", "sigma"},
+                          {"iterations_of", "until"}, {"train", {{"lr", 0.0001}}}});
+  j["comparisons"].push_back(json::array({"until", "as-long"}));
+  const Plan p = parse_plan(j, "plan.json");
+  EXPECT_EQ(p.method("as-long").iterations_of, "until");
+  EXPECT_EQ(p.images_seen(p.method("until")), 800 + 500 * 8);
+  EXPECT_EQ(p.images_seen(p.method("as-long")), 800 + 500 * 8);
+  EXPECT_EQ(p.schedule(p.method("until")),
+            "sigma 100 iterations x batch 8 at lr 0.001 (s_x, s_q at 0.05), 800 images; then reprojection until the "
+            "smoothed loss stops falling by 1 % in 50 iterations, at most 500 iterations x batch 8 at lr 0.0001, at "
+            "most 4800 images in all");
+  EXPECT_EQ(p.schedule(p.method("as-long")),
+            "sigma 100 iterations x batch 8 at lr 0.001 (s_x, s_q at 0.05), 800 images; then sigma as many "
+            "iterations as 'until' took x batch 8 at lr 0.0001, at most 4800 images in all");
+
+  auto with = [&](auto edit) {
+    json k = j;
+    edit(k["methods"].back());
+    return error_of(k);
+  };
+  EXPECT_NE(with([](json& m) { m["iterations_of"] = "later"; }).find("methods[6].iterations_of: 'later' is not a trained method listed before"),
+            std::string::npos);
+  EXPECT_NE(with([](json& m) { m["iterations_of"] = "mean-pose"; }).find("is not a trained method"), std::string::npos);
+  EXPECT_NE(with([](json& m) { m.erase("init"); }).find("starts from a different network"), std::string::npos);
+  EXPECT_NE(with([](json& m) { m["train"]["batch"] = 16; }).find("'until' trains at batch 8, this method at 16"),
+            std::string::npos);
+  EXPECT_NE(with([](json& m) { m["train"]["iterations"] = 10; }).find("methods[6].train.iterations: the length comes from 'iterations_of'"),
+            std::string::npos);
+  EXPECT_NE(with([](json& m) { m["train"]["until_converged"] = true; }).find("'until-converged' (here or in the plan's train options)"),
+            std::string::npos);
+  // As long as a run of a fixed length is fine too, and its budget is that run's.
+  EXPECT_NE(with([](json& m) { m["iterations_of"] = "control"; })
+                .find("comparisons[3]: 'until' sees 4800 training images but 'as-long' sees 1120"),
+            std::string::npos);
+  json chained = j;
+  chained["methods"].push_back({{"name", "third"}, {"label", "third"}, {"kind", "train"}, {"loss", "sigma"}, {"init", "sigma"},
+                                {"iterations_of", "as-long"}});
+  EXPECT_NE(error_of(chained).find("'as-long' takes its length from another method"), std::string::npos);
+  json reference = minimal();
+  reference["methods"][0]["iterations_of"] = "sigma";
+  EXPECT_NE(error_of(reference).find("a mean-pose method takes no"), std::string::npos);
+}
+
+TEST(experiments_plan, LengthSeriesForTheFigureAgainstIterations) {
+  json j = minimal();
+  j["against_iterations"] = json::parse(R"([{"label": "control", "methods": ["sigma", "control"]},
+                                            {"label": "fine-tune", "methods": ["two-step", "scratch"]}])");
+  const Plan p = parse_plan(j, "plan.json");
+  ASSERT_EQ(p.against_iterations.size(), 2u);
+  EXPECT_EQ(p.against_iterations[0].label, "control");
+  EXPECT_EQ(p.against_iterations[1].methods, (std::vector<std::string>{"two-step", "scratch"}));
+  EXPECT_TRUE(parse_plan(minimal(), "plan.json").against_iterations.empty());
+  const auto error = [&](const char* series) {
+    json k = minimal();
+    k["against_iterations"] = json::parse(series);
+    return error_of(k);
+  };
+  EXPECT_NE(error(R"([{"label": "a", "methods": ["sigma"]}])").find("against_iterations[0].methods: expected at least two"),
+            std::string::npos);
+  EXPECT_NE(error(R"([{"label": "a", "methods": ["sigma", "mean-pose"]}])").find("against_iterations[0].methods[1]: 'mean-pose' is not a trained method"),
+            std::string::npos);
+  EXPECT_NE(error(R"([{"label": "a", "methods": ["sigma", "sigma"]}])").find("methods[1]: listed twice"), std::string::npos);
+  EXPECT_NE(error(R"([{"methods": ["sigma", "control"]}])").find("against_iterations[0]: missing key 'label'"), std::string::npos);
+  EXPECT_NE(error(R"([])").find("against_iterations: expected at least one series"), std::string::npos);
+}
+
 TEST(experiments_plan, ShippedPlansParse) {
   ASSERT_EQ(shipped_plan_names(), (std::vector<std::string>{"demo", "demo-quick", "demo-extended", "paper-table2",
                                                               "reprojection-study"}));
@@ -149,6 +223,11 @@ TEST(experiments_plan, ShippedPlansParse) {
   EXPECT_GE(parse_plan(json::parse(*shipped_plan("demo")), "demo").seeds.size(), 3u);
   EXPECT_GE(parse_plan(json::parse(*shipped_plan("demo-quick")), "demo-quick").seeds.size(), 2u);
   EXPECT_FALSE(shipped_plan("nope").has_value());
+  // The study's third length: the fine-tune until converged and its control as long.
+  const Plan study = parse_plan(json::parse(*shipped_plan("reprojection-study")), "reprojection-study");
+  EXPECT_EQ(study.method("control-converged").iterations_of, "reprojection-converged");
+  ASSERT_EQ(study.against_iterations.size(), 2u);
+  EXPECT_EQ(study.against_iterations[1].methods.back(), "reprojection-converged");
 }
 
 }  // namespace

@@ -100,4 +100,21 @@ PlotFiles plot_error_directions(const std::vector<PoseResult>& results, const st
                                 const std::string& units, const std::filesystem::path& stem,
                                 const PlotOptions& options = {});
 
+// Errors against training length, one curve per series (e.g. a fine-tune and its equal-budget
+// control at several lengths): three panels, median position, rotation and reprojection error
+// against iterations on a log axis. Points whose iterations are not positive are left out, as
+// are non-finite errors from their panel (a panel with none says so); std::invalid_argument
+// when no point remains.
+struct LengthPoint {
+  double iterations = 0;
+  double position = 0, rotation_deg = 0, reprojection_px = 0;
+};
+struct LengthSeries {
+  std::string label;
+  std::vector<LengthPoint> points;
+};
+PlotFiles plot_errors_against_length(const std::vector<LengthSeries>& series, const std::string& title,
+                                     const std::string& units, const std::filesystem::path& stem,
+                                     const PlotOptions& options = {});
+
 }  // namespace geomloss::evaluation

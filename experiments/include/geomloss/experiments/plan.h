@@ -16,16 +16,22 @@
 //                {"name": "sigma", "kind": "train", "loss": "sigma",
 //                 "train": {"iterations": 600, "lr": 0.001}},
 //                {"name": "sigma+reprojection", "kind": "train", "loss": "reprojection",
-//                 "init": "sigma", "train": {"iterations": 200, "lr": 0.0001}}, ...],
+//                 "init": "sigma", "train": {"iterations": 200, "lr": 0.0001}},
+//                {"name": "control", "kind": "train", "loss": "sigma", "init": "sigma",
+//                 "iterations_of": "sigma+reprojection"}, ...],
 //    "comparisons": [["sigma", "beta"], ...],
 //    "splits": ["test", "train"],                                   optional; default ["test"]
+//    "against_iterations": [{"label": "control", "methods": ["c-200", "c-2000"]}, ...],  optional
 //    "figure2": {"dataset": "synthetic-street", "betas": [100, 250, 500, 1000, 2000],
 //                "train": {"iterations": 600}}}
 //
 // "train" objects hold `geomloss train` options by their long names without the dashes
 // ("iterations", "s-lr" or "s_lr", "identity-intrinsics": true, ...); a method's own override
 // the plan's. "init" names another method of the same plan (run with the same seed first);
-// "pretrained": "pretraining:NAME" uses the weights a pretraining job writes.
+// "pretrained": "pretraining:NAME" uses the weights a pretraining job writes. "iterations_of"
+// names an earlier trained method with the same init and batch: this one trains for as many
+// iterations as that method's run took (same dataset and seed), the equal-budget control of a
+// run `until_converged`.
 #pragma once
 
 #include <cstdint>
@@ -63,6 +69,7 @@ struct PlanMethod {
   std::string loss;        // train: beta, sigma or reprojection
   std::string init;        // train: the method it fine-tunes ("" none)
   std::string pretrained;  // train: a pretraining job's name ("" none)
+  std::string iterations_of;  // train: as many iterations as this method's run took ("" its own)
   TrainOptions train;      // train: options over the plan's
   bool uses_seed() const { return kind == MethodKind::kTrain; }
 };
@@ -79,6 +86,13 @@ struct PlanFigure2 {
   TrainOptions train;
 };
 
+// One curve of the errors-against-length figure: one arm (a loss from one start) trained for
+// several lengths, each length a method of the plan.
+struct PlanLengthSeries {
+  std::string label;
+  std::vector<std::string> methods;
+};
+
 struct Plan {
   std::string title;
   std::vector<std::uint64_t> seeds;
@@ -93,13 +107,17 @@ struct Plan {
   // table in the report (whether a stage learned on the images it trains on), never in the test
   // tables or comparisons.
   std::vector<std::string> splits = {"test"};
+  // The report's figure per dataset of the median errors against the iterations each run took
+  // (the median over seeds), one curve per series; empty: no figure.
+  std::vector<PlanLengthSeries> against_iterations;
 
   const PlanMethod& method(const std::string& name) const;
   // The training options of a method: the plan's, then its own (a later key replaces an
   // earlier one).
   TrainOptions train_options(const PlanMethod& m) const;
   // Images a method's network sees: iterations x batch of its own training plus its init's
-  // (0 for the reference predictors). std::invalid_argument when a training has no
+  // (0 for the reference predictors); for a run until converged, its cap, and for one with
+  // "iterations_of", that method's. std::invalid_argument when a training has no
   // iterations option.
   std::int64_t images_seen(const PlanMethod& m) const;
   // "sigma 600 it x batch 32 at lr 0.001, then ..." for the report.
@@ -109,7 +127,9 @@ struct Plan {
 // Parses and checks a plan. sfm::FormatError naming `path` and the field ("methods[3].init",
 // "comparisons[1]") for every problem: a missing or wrongly typed field, an unknown kind,
 // loss or train option, an init naming no earlier method, a duplicate name, a comparison of
-// unknown methods or of two trained methods whose networks see different numbers of images.
+// unknown methods or of two trained methods whose networks see different numbers of images, an
+// "iterations_of" whose method starts elsewhere, a length series of fewer than two trained
+// methods.
 Plan parse_plan(const nlohmann::json& plan, const std::string& path);
 Plan read_plan(const std::filesystem::path& path);
 
