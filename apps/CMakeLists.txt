@@ -19,11 +19,9 @@ add_library(geomloss_commands OBJECT
   launch_command.cpp
 )
 target_link_libraries(geomloss_commands PUBLIC geomloss::util geomloss::sfm geomloss::datasets geomloss::synthetic geomloss::experiments
-                      geomloss::evaluation geomloss::localizer CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+                      geomloss::evaluation geomloss::localizer geomloss::train_settings CLI11::CLI11 fmt::fmt
+                      nlohmann_json::nlohmann_json)
 target_compile_options(geomloss_commands PRIVATE ${GEOMLOSS_WARNING_FLAGS})
-# train's run options (train_options.h) fill trainers::TrainSettings, a plain struct: its header
-# only, so `geomloss` (sweep-beta) stays free of LibTorch.
-target_include_directories(geomloss_commands PRIVATE ${PROJECT_SOURCE_DIR}/trainers/include)
 
 geomloss_add_executable(geomloss SOURCES main.cpp LIBS geomloss_commands INSTALL)
 

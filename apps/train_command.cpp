@@ -4,11 +4,13 @@
 #include <memory>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "commands.h"
 #include "torch_commands.h"
 #include "train_options.h"
 #include "geomloss/trainers/distributed.h"
+#include "geomloss/trainers/train_option_table.h"
 #include "geomloss/trainers/training.h"
 #include "progress.h"
 
@@ -53,6 +55,24 @@ tr::DistributedOptions distribution(const TrainCliOptions& o, const CLI::App& cm
   return d;
 }
 
+// A resumed run continues with its settings.json: an option given with --resume that differs
+// from the stored value is an error naming both (the table says which may change: the budget,
+// threads, workers, device).
+void refuse_changed_settings(const tr::TrainSettings& given, const CLI::App& cmd) {
+  if (!std::filesystem::is_regular_file(given.out / "settings.json")) return;  // train() says what is missing
+  std::vector<std::string> named;
+  for (const tr::TrainOption& option : tr::train_option_table()) {
+    if (option.scope != tr::TrainOption::Scope::kStoredOnly && cmd.count("--" + option.name) > 0) named.push_back(option.name);
+  }
+  const std::vector<std::string> conflicts = tr::resume_conflicts(given, tr::read_run_settings(given.out), named);
+  if (conflicts.empty()) return;
+  throw std::invalid_argument(fmt::format(
+      "--resume continues {} with the settings it stored ({}), but {}: drop {}, or train a new run with another "
+      "--out (a resume may change only --iterations, --epochs, --threads, --workers and --device)",
+      given.out.string(), (given.out / "settings.json").string(), fmt::join(conflicts, "; "),
+      conflicts.size() == 1 ? "that option" : "those options"));
+}
+
 void run_train(TrainCliOptions& o, const CLI::App& cmd) {
   o.s.loss = tr::parse_loss(o.loss);
   const tr::DistributedOptions dist = distribution(o, cmd);
@@ -63,14 +83,7 @@ void run_train(TrainCliOptions& o, const CLI::App& cmd) {
     std::cerr << fmt::format("train: data-parallel, {} ranks ({}, rendezvous at {}:{}); --batch {} is split over them\n",
                              dist.world_size, dist.backend, dist.host, dist.port, o.s.batch);
   }
-  if (o.resume && lead) {
-    for (const char* name : {"--data", "--loss", "--beta", "--norm", "--init", "--backbone", "--pretrained",
-                             "--batch", "--lr", "--resize", "--crop", "--seed", "--freeze-batch-norm"}) {
-      if (cmd.count(name) > 0) {
-        std::cerr << "train: note: " << name << " is ignored with --resume (the run keeps its settings.json)\n";
-      }
-    }
-  }
+  if (o.resume) refuse_changed_settings(o.s, cmd);
   std::unique_ptr<ProgressLine> progress;
   tr::TrainHooks hooks;
   hooks.message = [&](const std::string& m) { std::cerr << "train: " << m << "\n"; };
@@ -110,16 +123,14 @@ void add_train_command(CLI::App& app) {
   auto o = std::make_shared<TrainCliOptions>();
   tr::TrainSettings& s = o->s;
   CLI::App* cmd = app.add_subcommand("train", torch_command_description("train"));
-  cmd->add_option("--data", s.data, "Dataset directory (geomloss import / synth)")->required();
-  cmd->add_option("--out", s.out, "Run directory to write (log.jsonl, checkpoints/, summary.json)")->required();
-  cmd->add_option("--loss", o->loss,
-                  "beta: L_x + beta L_q; sigma: learned weighting L_x e^-s_x + s_x + L_q e^-s_q + s_q; "
-                  "reprojection: mean reprojection error of the visible scene points; weighted-reprojection: "
-                  "L_g e^-s_g + s_g + the sigma terms, all three weights learned (Kendall, Gal & Cipolla 2018)")
-      ->check(CLI::IsMember({"beta", "sigma", "reprojection", "weighted-reprojection"}))
+  const auto option = [](const char* name) -> const tr::TrainOption& { return *tr::find_train_option(name); };
+  add_train_option(cmd, s, option("data"))->required();
+  add_train_option(cmd, s, option("out"))->required();
+  // The loss is a word on the command line (LossKind in the settings).
+  cmd->add_option("--loss", o->loss, option("loss").help)
+      ->check(CLI::IsMember(option("loss").check.members))
       ->capture_default_str();
-  cmd->add_option("--beta", s.beta, "Weight of L_q in the beta loss (paper: 120-750 indoor, 250-2000 outdoor)")
-      ->capture_default_str();
+  add_train_option(cmd, s, option("beta"));
   add_train_run_options(cmd, s);
   cmd->add_option("--dist-url", o->dist_url,
                   "Data-parallel: the rendezvous tcp://HOST:PORT (rank 0 listens there), with --rank and "
@@ -139,9 +150,7 @@ void add_train_command(CLI::App& app) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_flag("--resume", o->resume, "Continue the run in --out from its latest checkpoint, exactly");
-  cmd->add_flag("--allow-other-dataset", s.allow_other_dataset,
-                "Fine-tune (--init) or resume a network trained on a dataset with another fingerprint (other "
-                "images, labels or split); refused otherwise");
+  add_train_option(cmd, s, option("allow-other-dataset"));
   cmd->add_flag("--quiet", o->quiet, "No progress line");
   cmd->callback([o, cmd] {
     if (!o->resume && o->s.iterations == 0 && !(o->s.epochs > 0)) o->s.epochs = 100;

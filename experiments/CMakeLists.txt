@@ -36,8 +36,8 @@ geomloss_add_library(experiments STATIC
     src/experiment.cpp
     ${GEOMLOSS_PLANS_HEADER}
   PUBLIC geomloss::datasets geomloss::evaluation geomloss::localizer nlohmann_json::nlohmann_json
-  PRIVATE geomloss::util fmt::fmt
-  PRIVATE_INCLUDES ${CMAKE_CURRENT_BINARY_DIR}/generated ${PROJECT_SOURCE_DIR}/trainers/include)
+  PRIVATE geomloss::util geomloss::train_settings fmt::fmt
+  PRIVATE_INCLUDES ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 if(GEOMLOSS_WITH_TORCH)
   geomloss_add_library(experiments_runs STATIC

@@ -18,7 +18,7 @@ geomloss_add_library(trainers STATIC
     src/pretraining.cpp
     src/distributed.cpp
     src/data_parallel.cpp
-  PUBLIC geomloss::torch geomloss::datasets nlohmann_json::nlohmann_json ${TORCH_LIBRARIES}
+  PUBLIC geomloss::torch geomloss::datasets geomloss::train_settings nlohmann_json::nlohmann_json ${TORCH_LIBRARIES}
   PRIVATE geomloss::util opencv_core opencv_imgproc opencv_imgcodecs OpenMP::OpenMP_CXX
   PRIVATE_INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(geomloss_trainers SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

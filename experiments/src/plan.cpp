@@ -9,7 +9,7 @@
 #include <fmt/format.h>
 
 #include "geomloss/sfm/errors.h"
-#include "geomloss/trainers/train_options.h"
+#include "geomloss/trainers/train_option_table.h"
 #include "shipped_plans.h"
 
 namespace geomloss::experiments {
@@ -130,6 +130,18 @@ std::string option_value(const TrainOptions& options, const std::string& name) {
   return value;
 }
 
+// A train option's value in `options`, else train's own default as command-line text ("64",
+// "0.0001": the option table's, so a plan's schedules and budgets cannot drift from train).
+std::string value_or_default(const TrainOptions& options, const std::string& name) {
+  const std::string v = option_value(options, name);
+  if (!v.empty()) return v;
+  const trainers::TrainOption* o = trainers::find_train_option(name);
+  const json d = o != nullptr ? o->get(trainers::TrainSettings{}) : json();
+  if (d.is_number_float()) return fmt::format("{:g}", d.get<double>());
+  if (d.is_number()) return d.dump();
+  return d.is_string() ? d.get<std::string>() : "";
+}
+
 bool has_option(const TrainOptions& options, const std::string& name) {
   return std::any_of(options.begin(), options.end(), [&](const auto& kv) { return kv.first == name; });
 }
@@ -141,8 +153,7 @@ std::string method_label(const PlanMethod& m, const Plan& plan) {
     case MethodKind::kBaseline: return "SIFT + P3P baseline";
     case MethodKind::kTrain: break;
   }
-  const std::string beta = option_value(plan.train_options(m), "beta");
-  std::string label = m.loss == "beta"    ? "beta = " + (beta.empty() ? std::string("500") : beta)
+  std::string label = m.loss == "beta"    ? "beta = " + value_or_default(plan.train_options(m), "beta")
                       : m.loss == "sigma" ? "learned sigma"
                       : m.loss == "weighted-reprojection" ? "learned weighting of reprojection, position and rotation"
                                                           : "reprojection";
@@ -166,10 +177,9 @@ void check_iterations_of(const PlanReader& r, const Plan& plan, const PlanMethod
     r.fail(field, "'" + pm.iterations_of + "' starts from a different network (init or pretrained): equal iterations "
                   "would not be an equal budget");
   }
-  const std::string batch = option_value(plan.train_options(pm), "batch");
-  const std::string theirs = option_value(plan.train_options(*it), "batch");
-  if (batch != theirs) r.fail(field, "'" + pm.iterations_of + "' trains at batch " + (theirs.empty() ? "64" : theirs) +
-                                         ", this method at " + (batch.empty() ? "64" : batch));
+  const std::string batch = value_or_default(plan.train_options(pm), "batch");
+  const std::string theirs = value_or_default(plan.train_options(*it), "batch");
+  if (batch != theirs) r.fail(field, "'" + pm.iterations_of + "' trains at batch " + theirs + ", this method at " + batch);
   if (has_option(plan.train_options(*it), "two-step")) {
     r.fail(field, "'" + pm.iterations_of + "' trains in two stages: give a one-stage method");
   }
@@ -212,12 +222,12 @@ std::int64_t Plan::images_seen(const PlanMethod& m) const {
   if (!m.iterations_of.empty()) return images_seen(method(m.iterations_of));
   const TrainOptions o = train_options(m);
   const std::string iterations = option_value(o, "iterations");
-  const std::string batch = option_value(o, "batch");
+  const std::int64_t batch = std::stoll(value_or_default(o, "batch"));
   if (iterations.empty()) throw std::invalid_argument("method '" + m.name + "' has no iterations");
-  std::int64_t images = std::stoll(iterations) * (batch.empty() ? 64 : std::stoll(batch));
+  std::int64_t images = std::stoll(iterations) * batch;
   const std::string finetune = option_value(o, "finetune-iterations");
   if (has_option(o, "two-step")) images += (finetune.empty() || finetune == "0" ? std::stoll(iterations) : std::stoll(finetune)) *
-                          (batch.empty() ? 64 : std::stoll(batch));
+                          batch;
   if (!m.init.empty()) images += images_seen(method(m.init));
   return images;
 }
@@ -225,19 +235,16 @@ std::int64_t Plan::images_seen(const PlanMethod& m) const {
 std::string Plan::schedule(const PlanMethod& m) const {
   if (m.kind != MethodKind::kTrain) return m.label + ": no training";
   const TrainOptions o = train_options(m);
-  auto get = [&](const char* k, const char* fallback) {
-    const std::string v = option_value(o, k);
-    return v.empty() ? std::string(fallback) : v;
-  };
+  auto get = [&](const char* k) { return value_or_default(o, k); };
   // A run until converged, and its equal-budget control, stop before the count of images given.
   const bool open_ended = !m.iterations_of.empty() || has_option(o, "until-converged");
   const std::string length =
       !m.iterations_of.empty() ? "as many iterations as '" + m.iterations_of + "' took"
       : has_option(o, "until-converged")
           ? fmt::format("until the smoothed loss stops falling by {} % in {} iterations, at most {} iterations",
-                        100 * std::stod(get("min-improvement", "0.01")), get("patience", "2000"), get("iterations", "?"))
-          : get("iterations", "?") + " iterations";
-  std::string own = fmt::format("{} {} x batch {} at lr {}", m.loss, length, get("batch", "64"), get("lr", "0.0001"));
+                        100 * std::stod(get("min-improvement")), get("patience"), option_value(o, "iterations"))
+          : option_value(o, "iterations") + " iterations";
+  std::string own = fmt::format("{} {} x batch {} at lr {}", m.loss, length, get("batch"), get("lr"));
   const std::string s_lr = option_value(o, "s-lr");
   if (!s_lr.empty() && s_lr != "0") {
     if (m.loss == "sigma") own += " (s_x, s_q at " + s_lr + ")";

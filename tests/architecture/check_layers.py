@@ -199,6 +199,7 @@ def check_references(root, problems):
                      ["libgeomloss/include", "libgeomloss/util/include", "libgeomloss/ceres/include",
                       "libgeomloss/torch/include", "tests/support/include"]]
     include_roots += [os.path.join(root, m, "include") for m in ALLOWED]
+    include_roots.append(os.path.join(root, "trainers", "settings", "include"))  # geomloss::train_settings
     files = list(walk(root, CODE_EXT)) + list(walk(root, "cmake")) + list(walk(root, (".md",)))
     for rel in files:
         is_code = not rel.endswith(".md")

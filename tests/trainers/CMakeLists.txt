@@ -1,5 +1,8 @@
 # Tests of trainers/: the data pipeline, the networks, the training loop and `geomloss train`.
 
+# The one table of train's options (trainers/settings, free of LibTorch).
+geomloss_add_test(trainers_option_table_test SOURCES train_option_table_test.cpp LIBS geomloss::train_settings LABELS unit)
+
 geomloss_add_test(trainers_data_test SOURCES data_pipeline_test.cpp
                   LIBS geomloss::test_support geomloss::trainers geomloss::synthetic opencv_core opencv_imgproc opencv_imgcodecs LABELS torch)
 target_include_directories(trainers_data_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

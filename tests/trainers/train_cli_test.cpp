@@ -14,7 +14,7 @@
 
 #include "trainer_test_support.h"
 #include "geomloss/testing/command.h"
-#include "geomloss/trainers/train_options.h"
+#include "geomloss/trainers/train_option_table.h"
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/testing/files.h"
 
@@ -24,6 +24,7 @@ namespace geomloss::trainers {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using testing::TempDir;
 
 struct Result {
@@ -156,10 +157,18 @@ TEST(TrainCli, ShortRunResumeAndErrors) {
   EXPECT_NE(r.status, 0);
   EXPECT_THAT(r.output, HasSubstr("already holds a run"));
 
-  r = run("train --data " + data.string() + " --out " + out.string() + " --resume --iterations 10 --batch 8");
+  // A resume keeps the stored settings: another value is an error naming the option and both
+  // values, before anything trains; the same value, or a new budget or thread count, is fine.
+  r = run("train --data " + data.string() + " --out " + out.string() + " --resume --iterations 10 --batch 8 --s-lr 0.1");
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--batch 8 (the run has 4)"));
+  EXPECT_THAT(r.output, HasSubstr("--s-lr 0.1 (the run has 0.0)"));
+  EXPECT_THAT(r.output, HasSubstr((out / "settings.json").string()));
+  EXPECT_THAT(r.output, Not(HasSubstr("resuming")));
+  r = run("train --data " + data.string() + " --out " + out.string() +
+          " --resume --iterations 10 --batch 4 --loss sigma --threads 1");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("resuming"));
-  EXPECT_THAT(r.output, HasSubstr("--batch is ignored with --resume"));
   EXPECT_THAT(r.output, HasSubstr("after 10 iterations"));
 
   r = run("train --data " + (tmp.path() / "nowhere").string() + " --out " + (tmp.path() / "r2").string() +

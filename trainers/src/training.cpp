@@ -27,40 +27,16 @@
 #include "geomloss/trainers/memory.h"
 #include "geomloss/trainers/posenet.h"
 #include "geomloss/trainers/reprojection_at_poses.h"
+#include "geomloss/trainers/train_option_table.h"
 #include "geomloss/util/hashing.h"
 #include "run_files.h"
 
 namespace geomloss::trainers {
 
-LossKind parse_loss(const std::string& name) {
-  if (name == "beta") return LossKind::kBeta;
-  if (name == "sigma") return LossKind::kSigma;
-  if (name == "reprojection") return LossKind::kReprojection;
-  if (name == "weighted-reprojection") return LossKind::kWeightedReprojection;
-  throw std::invalid_argument("unknown loss '" + name +
-                              "' (expected beta, sigma, reprojection or weighted-reprojection)");
-}
-
-bool uses_points(LossKind loss) {
-  return loss == LossKind::kReprojection || loss == LossKind::kWeightedReprojection;
-}
-
-bool learns_weighting(LossKind loss) { return loss == LossKind::kSigma || loss == LossKind::kWeightedReprojection; }
-
 ReprojectionPoints reprojection_points_of(const TrainSettings& s) {
   ReprojectionPoints p = reprojection_points(s.reprojection_clip, s.reprojection_bounds, s.reprojection_mean);
   p.margin = s.margin;
   return p;
-}
-
-std::string loss_name(LossKind loss) {
-  switch (loss) {
-    case LossKind::kBeta: return "beta";
-    case LossKind::kSigma: return "sigma";
-    case LossKind::kReprojection: return "reprojection";
-    case LossKind::kWeightedReprojection: return "weighted-reprojection";
-  }
-  return "unknown";
 }
 
 std::string status_name(RunStatus status) {
@@ -79,97 +55,6 @@ RunStatus parse_status(const std::string& name) {
   }
   throw std::invalid_argument("unknown run status '" + name +
                               "' (expected finished, not_converged, diverged or stopped)");
-}
-
-nlohmann::json TrainSettings::to_json() const {
-  return {{"data", data.string()},
-          {"out", out.string()},
-          {"loss", loss_name(loss)},
-          {"beta", beta},
-          {"norm", norm},
-          {"init", init.empty() ? nlohmann::json(nullptr) : nlohmann::json(init)},
-          {"two_step", two_step},
-          {"finetune_iterations", finetune_iterations},
-          {"backbone", backbone},
-          {"pretrained", pretrained.empty() ? nlohmann::json(nullptr) : nlohmann::json(pretrained)},
-          {"batch", batch},
-          {"lr", lr},
-          {"s_lr", s_lr},
-          {"lr_drop", lr_drop},
-          {"iterations", iterations},
-          {"epochs", epochs},
-          {"until_converged", until_converged},
-          {"patience", patience},
-          {"min_improvement", min_improvement},
-          {"resize", resize},
-          {"crop", crop},
-          {"color_jitter", color_jitter},
-          {"threads", threads},
-          {"workers", workers},
-          {"device", device},
-          {"seed", seed},
-          {"s_x_init", s_x_init},
-          {"s_q_init", s_q_init},
-          {"s_g_init", std::isnan(s_g_init) ? nlohmann::json(nullptr) : nlohmann::json(s_g_init)},
-          {"points_per_image", points_per_image},
-          {"identity_intrinsics", identity_intrinsics},
-          {"margin", margin},
-          {"reprojection_clip", reprojection_clip},
-          {"reprojection_bounds", reprojection_bounds},
-          {"reprojection_mean", reprojection_mean},
-          {"freeze_batch_norm", freeze_batch_norm},
-          {"log_every", log_every},
-          {"checkpoint_every", checkpoint_every},
-          {"cache_mib", cache_mib},
-          {"dataset_fingerprint", dataset_fingerprint}};
-}
-
-TrainSettings TrainSettings::from_json(const nlohmann::json& j) {
-  TrainSettings s;
-  auto str = [&](const char* k) {
-    return j.contains(k) && j[k].is_string() ? j[k].get<std::string>() : std::string();
-  };
-  s.data = str("data");
-  s.out = str("out");
-  s.loss = parse_loss(j.at("loss").get<std::string>());
-  s.beta = j.value("beta", s.beta);
-  s.norm = j.value("norm", s.norm);
-  s.init = str("init");
-  s.two_step = j.value("two_step", s.two_step);
-  s.finetune_iterations = j.value("finetune_iterations", s.finetune_iterations);
-  s.backbone = j.value("backbone", s.backbone);
-  s.pretrained = str("pretrained");
-  s.batch = j.value("batch", s.batch);
-  s.lr = j.value("lr", s.lr);
-  s.s_lr = j.value("s_lr", s.s_lr);
-  s.lr_drop = j.value("lr_drop", s.lr_drop);
-  s.iterations = j.value("iterations", s.iterations);
-  s.epochs = j.value("epochs", s.epochs);
-  s.until_converged = j.value("until_converged", s.until_converged);
-  s.patience = j.value("patience", s.patience);
-  s.min_improvement = j.value("min_improvement", s.min_improvement);
-  s.resize = j.value("resize", s.resize);
-  s.crop = j.value("crop", s.crop);
-  s.color_jitter = j.value("color_jitter", s.color_jitter);
-  s.threads = j.value("threads", s.threads);
-  s.workers = j.value("workers", s.workers);
-  s.device = j.value("device", s.device);
-  s.seed = j.value("seed", s.seed);
-  s.s_x_init = j.value("s_x_init", s.s_x_init);
-  s.s_q_init = j.value("s_q_init", s.s_q_init);
-  if (j.contains("s_g_init") && j["s_g_init"].is_number()) s.s_g_init = j["s_g_init"].get<double>();
-  s.points_per_image = j.value("points_per_image", s.points_per_image);
-  s.identity_intrinsics = j.value("identity_intrinsics", s.identity_intrinsics);
-  s.margin = j.value("margin", s.margin);
-  s.reprojection_clip = j.value("reprojection_clip", s.reprojection_clip);
-  s.reprojection_bounds = j.value("reprojection_bounds", s.reprojection_bounds);
-  s.reprojection_mean = j.value("reprojection_mean", s.reprojection_mean);
-  s.freeze_batch_norm = j.value("freeze_batch_norm", s.freeze_batch_norm);
-  s.log_every = j.value("log_every", s.log_every);
-  s.checkpoint_every = j.value("checkpoint_every", s.checkpoint_every);
-  s.cache_mib = j.value("cache_mib", s.cache_mib);
-  s.dataset_fingerprint = str("dataset_fingerprint");
-  return s;
 }
 
 TrainSettings read_run_settings(const std::filesystem::path& run_dir) {
@@ -445,15 +330,14 @@ TrainSettings effective_settings(const TrainSettings& given, bool resume) {
     return given;
   }
   TrainSettings stored = read_run_settings(run_dir);
+  // What the option table lets a resume change; the budget only when one is given.
+  for (const TrainOption& o : train_option_table()) {
+    if (o.resume_may_change && o.name != "iterations" && o.name != "epochs") o.set(stored, o.get(given));
+  }
   if (given.iterations > 0 || given.epochs > 0) {
     stored.iterations = given.iterations;
     stored.epochs = given.epochs;
   }
-  stored.threads = given.threads;
-  stored.workers = given.workers;
-  stored.device = given.device;
-  stored.out = run_dir;
-  stored.allow_other_dataset = given.allow_other_dataset;
   return stored;
 }
 
@@ -467,11 +351,10 @@ TrainSettings distributed_settings(const TrainSettings& given, bool resume, Comm
   const nlohmann::json rank0 = nlohmann::json::parse(comm.broadcast_bytes(comm.rank() == 0 ? decided.dump() : ""));
   if (comm.rank() == 0 || !resume || !rank0["resume"].get<bool>()) return mine;
   TrainSettings s = TrainSettings::from_json(rank0["settings"]);
-  s.out = given.out;
-  s.threads = given.threads;
-  s.workers = given.workers;
-  s.device = given.device;
-  s.allow_other_dataset = given.allow_other_dataset;
+  // This rank's own files, threads and device (rank 0's dataset path: the data it resumes on).
+  for (const TrainOption& o : train_option_table()) {
+    if (o.rank_local && o.name != "data") o.set(s, o.get(given));
+  }
   return s;
 }
 
@@ -479,7 +362,9 @@ TrainSettings distributed_settings(const TrainSettings& given, bool resume, Comm
 // are and how many threads and which device they use, naming each difference.
 void agree_on_settings(const TrainSettings& settings, bool resume, Communicator& comm) {
   nlohmann::json mine = settings.to_json();
-  for (const char* local : {"data", "out", "threads", "workers", "device"}) mine.erase(local);
+  for (const TrainOption& o : train_option_table()) {
+    if (o.rank_local) mine.erase(o.json_key());
+  }
   mine["resume"] = resume;
   const std::vector<std::string> all = comm.all_gather_text(mine.dump());
   const nlohmann::json rank0 = nlohmann::json::parse(all[0]);
