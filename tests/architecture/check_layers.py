@@ -189,6 +189,9 @@ def check_links(root, problems):
                 problems.append(f"{rel}:{n}: warning flags outside cmake/GeomlossTargets.cmake")
 
 
+# An upper-case document name written without a folder (DESIGN.md), not part of a path.
+BARE_DOC = re.compile(r"(?<![\w./-])([A-Z][A-Z_]*\.md)\b")
+PLACEHOLDER_DOCS = {"STEM.md", "NAME.md", "FILE.md"}  # names standing for any file (tables_report.h)
 PATH_TOKEN = re.compile(r"(?<![\w./${}-])((?:[A-Za-z0-9_.-]+/)+[A-Za-z0-9_.-]*[A-Za-z0-9_])")
 
 
@@ -201,6 +204,7 @@ def check_references(root, problems):
     include_roots += [os.path.join(root, m, "include") for m in ALLOWED]
     include_roots.append(os.path.join(root, "trainers", "settings", "include"))  # geomloss::train_settings
     files = list(walk(root, CODE_EXT)) + list(walk(root, "cmake")) + list(walk(root, (".md",)))
+    basenames = {os.path.basename(f) for f in walk(root, (".md", ".txt", ".json"))}
     for rel in files:
         is_code = not rel.endswith(".md")
         if rel.startswith("tests/architecture/"):
@@ -237,6 +241,10 @@ def check_references(root, problems):
                     continue
                 if not any(os.path.exists(c) for c in candidates):
                     problems.append(f"{rel}:{n}: refers to {token}, which does not exist")
+            # A bare document name (DESIGN.md, CHANGELOG.md): some file of that name in the tree.
+            for name in BARE_DOC.findall(line):
+                if name not in basenames and name not in PLACEHOLDER_DOCS:
+                    problems.append(f"{rel}:{n}: refers to {name}, which no file of the project is called")
 
 
 def check(root):

@@ -41,6 +41,8 @@ PLANTS = [
      "\ntarget_compile_options(geomloss_localizer PRIVATE -Wall)\n", "warning flags outside"),
     ("a reference to a missing file", "trainers/src/training.cpp", "\n// See docs/no_such_page.md.\n",
      "refers to docs/no_such_page.md, which does not exist"),
+    ("a bare name of a missing document", "synthetic/include/geomloss/synthetic/types.h", "\n// See DESIGN.md.\n",
+     "refers to DESIGN.md, which no file of the project is called"),
     ("an issue number", "evaluation/src/tables.cpp", "\n// Added for issue #14.\n", "an issue number in code"),
     ("pybind11 below the Python package", "datasets/src/dataset.cpp", "\n#include <pybind11/pybind11.h>\n",
      "datasets includes <pybind11/pybind11.h>"),

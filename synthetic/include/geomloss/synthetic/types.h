@@ -1,7 +1,7 @@
 // Plain value types shared by the synthetic scene generator: poses, the pinhole camera,
 // images, per-sequence lighting and the frames of a trajectory.
 //
-// Conventions (as everywhere in geomloss, see DESIGN.md):
+// Conventions (as everywhere in geomloss, docs/formats.md):
 //  - A pose is (centre, q): centre is the camera centre in world coordinates (metres), q is a
 //    Hamilton quaternion stored (w, x, y, z) that rotates world into camera coordinates.
 //    A world point g is seen at camera coordinates R(q) (g - centre), pixels K R(q) (g - centre).
