@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 
 #include "csv.h"
+#include "geomloss/datasets/dataset.h"
 #include "geomloss/datasets/visibility.h"
 #include "geomloss/evaluation/error_directions.h"
 #include "geomloss/evaluation/results.h"
@@ -378,7 +379,15 @@ std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,
 std::vector<PoseResult> write_eval_dir(const fs::path& eval_dir, const datasets::Dataset& dataset,
                     const std::vector<Prediction>& predictions, const EvalInfo& info,
                     double images_per_s) {
-  const nlohmann::json info_json = info.to_json();
+  // Every evaluation records the data it was evaluated on, so a table never mixes datasets.
+  const std::string fingerprint = datasets::dataset_fingerprint(dataset);
+  if (!info.dataset_fingerprint.empty() && info.dataset_fingerprint != fingerprint) {
+    throw std::invalid_argument("write_eval_dir: the evaluation's dataset_fingerprint " + info.dataset_fingerprint +
+                                " is not that of the dataset " + dataset.dir.string() + " (" + fingerprint + ")");
+  }
+  EvalInfo recorded = info;
+  recorded.dataset_fingerprint = fingerprint;
+  const nlohmann::json info_json = recorded.to_json();
   const std::string problem = detail::info_problem(info_json);
   if (!problem.empty()) throw std::invalid_argument("write_eval_dir: " + problem);
   std::vector<PoseResult> results;

@@ -202,7 +202,21 @@ TEST_F(EvalDirTest, WriterRejectsBadInput) {
   auto zero_q = in;
   zero_q[0].q.setZero();
   expect_invalid(zero_q, make_info("beta", "x"), "non-zero quaternions");
+  EvalInfo elsewhere = make_info("beta", "x");
+  elsewhere.dataset_fingerprint = "0123abcd";
+  expect_invalid(in, elsewhere, "dataset_fingerprint 0123abcd is not that of the dataset");
   EXPECT_FALSE(fs::exists(eval_dir() / "summary.json"));  // nothing half-written
+}
+
+// Every evaluation records the fingerprint of the data it was evaluated on, also when its caller
+// (imported predictions, a reference predictor) gave none.
+TEST_F(EvalDirTest, RecordsTheDatasetsFingerprint) {
+  EvalInfo info = make_info("beta", "beta = 500");
+  info.dataset_fingerprint.clear();
+  write_eval_dir(eval_dir(), dataset_, results(), info, 1);
+  const EvalRecord record = read_eval_dir(eval_dir());
+  EXPECT_EQ(record.summary.at("dataset_fingerprint"), datasets::dataset_fingerprint(dataset_));
+  EXPECT_EQ(record.info.dataset_fingerprint, datasets::dataset_fingerprint(dataset_));
 }
 
 TEST_F(EvalDirTest, ReaderNamesFileAndLine) {

@@ -151,7 +151,9 @@ std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,
 
 // Writes EVAL_DIR/per_image.csv, EVAL_DIR/summary.json and EVAL_DIR/predicted_images.txt
 // (created if missing; existing files replaced) for predictions on a split of `dataset`; the
-// labels come from the dataset. summary.json holds the summary, images_per_s and the info.
+// labels come from the dataset. summary.json holds the summary, images_per_s and the info,
+// whose dataset_fingerprint is the dataset's (computed here when the info has none; an info
+// naming another one is an error).
 // Images in predicted_images.txt keep the dataset's image and camera ids; failed images are
 // left out of it (they have no pose). Throws std::invalid_argument for an unknown method, an
 // image not in the dataset or listed twice, a localized prediction with a non-finite or zero
