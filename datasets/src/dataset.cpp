@@ -16,6 +16,7 @@
 #include "geomloss/sfm/bundler_io.h"
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/util/hashing.h"
+#include "geomloss/util/text_files.h"
 
 namespace geomloss::datasets {
 
@@ -32,11 +33,12 @@ using ordered_json = nlohmann::ordered_json;
 
 
 std::string read_text_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FormatError(path.string(), "cannot open the file (missing or unreadable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  if (!fs::is_regular_file(path)) throw FormatError(path.string(), "cannot open the file (missing or unreadable)");
+  try {
+    return util::read_text(path);
+  } catch (const std::runtime_error&) {
+    throw FormatError(path.string(), "cannot open the file (missing or unreadable)");
+  }
 }
 
 // name -> image id; FormatError naming the model's images file for a name used twice.
@@ -290,12 +292,7 @@ DatasetMetadata write_dataset(const fs::path& dir, const Scene& scene,
   fs::create_directories(dir);
   write_colmap_model(scene, dir / "model", ColmapFormat::kBinary);
 
-  auto write_file = [](const fs::path& path, const std::string& bytes) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    out << bytes;
-    out.close();
-    if (!out) throw std::runtime_error("cannot write " + path.string());
-  };
+  const auto write_file = [](const fs::path& path, const std::string& bytes) { util::write_text(path, bytes); };
   auto list_text = [](const std::vector<std::string>& names) {
     std::string s;
     for (const std::string& n : names) s += n + "\n";

@@ -21,6 +21,7 @@
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/sfm/errors.h"
 #include "geomloss/sfm/text_io.h"
+#include "geomloss/util/text_files.h"
 #include "summary_json.h"
 
 namespace geomloss::evaluation {
@@ -32,13 +33,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string g9(double v) { return fmt::format("{:.9g}", v); }
-
-void write_text_file(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-}
 
 std::vector<std::string> extra_column_names(const std::vector<PoseResult>& results) {
   std::vector<std::string> names;
@@ -429,12 +423,12 @@ std::vector<PoseResult> write_eval_dir(const fs::path& eval_dir, const datasets:
   }
 
   fs::create_directories(eval_dir);
-  write_text_file(eval_dir / "per_image.csv", per_image_csv(results, extras));
-  write_text_file(eval_dir / "summary.json", summary_json.dump(2) + "\n");
+  util::write_text(eval_dir / "per_image.csv", per_image_csv(results, extras));
+  util::write_text(eval_dir / "summary.json", summary_json.dump(2) + "\n");
   std::ostringstream images_txt;
   const fs::path images_path = eval_dir / "predicted_images.txt";
   sfm::write_colmap_images_text(predicted, images_txt, images_path.string());
-  write_text_file(images_path, images_txt.str());
+  util::write_text(images_path, images_txt.str());
   return results;
 }
 

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "geomloss/util/subprocess.h"
+#include "geomloss/util/text_files.h"
 
 namespace geomloss::evaluation::detail {
 
@@ -22,13 +23,6 @@ std::string gnuplot_binary(const PlotOptions& options) {
   if (!options.gnuplot.empty()) return options.gnuplot;
   if (const char* env = std::getenv("GEOMLOSS_GNUPLOT"); env != nullptr && *env != '\0') return env;
   return "gnuplot";
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 // Runs `binary script` with stdout and stderr into `log`.
@@ -97,14 +91,10 @@ PlotFiles render_with_gnuplot(const std::string& body, const fs::path& stem,
                         options.width, options.height);
   script += "set output " + gnuplot_quote(files.svg.string()) + "\n" + body;
   script += "unset multiplot\nset output\n";
-  {
-    std::ofstream out(files.script, std::ios::binary | std::ios::trunc);
-    out << script;
-    if (!out) throw std::runtime_error("cannot write " + files.script.string());
-  }
+  util::write_text(files.script, script);
   const fs::path log = fs::path(stem.string() + ".gnuplot.log");
   const util::ProcessResult run = run_gnuplot(gnuplot_binary(options), files.script, log);
-  const std::string messages = read_text(log);
+  const std::string messages = fs::is_regular_file(log) ? util::read_text(log) : std::string();
   std::string problem;
   if (!run.exited() || run.exit_code != 0) {
     problem = run.exited() ? fmt::format("exited with status {}", run.exit_code)

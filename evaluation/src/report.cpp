@@ -1,5 +1,6 @@
 // index.md and the self-contained index.html (report.h).
 #include "geomloss/evaluation/report.h"
+#include "geomloss/util/text_files.h"
 
 #include <fstream>
 #include <sstream>
@@ -10,21 +11,6 @@ namespace geomloss::evaluation {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string read_bytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path.string() + " for the report");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-}
 
 // A link target relative to the report directory (figures and tables live under it).
 std::string link_to(const fs::path& file, const fs::path& report_dir) {
@@ -38,7 +24,7 @@ std::string markdown_figure(const ReportFigure& f, const fs::path& dir) {
 
 std::string html_figure(const ReportFigure& f) {
   return "<figure>\n<img alt=\"" + html_escape(f.caption) + "\" src=\"data:image/png;base64," +
-         base64_encode(read_bytes(f.files.png)) + "\">\n<figcaption>" + html_escape(f.caption) +
+         base64_encode(util::read_text(f.files.png)) + "\">\n<figcaption>" + html_escape(f.caption) +
          "</figcaption>\n</figure>\n";
 }
 
@@ -156,8 +142,8 @@ std::string base64_encode(const std::string& bytes) {
 
 void write_report_index(const Report& report, const fs::path& report_dir) {
   fs::create_directories(report_dir);
-  write_file(report_dir / "index.md", markdown_index(report, report_dir));
-  write_file(report_dir / "index.html", html_index(report, report_dir));
+  util::write_text(report_dir / "index.md", markdown_index(report, report_dir));
+  util::write_text(report_dir / "index.html", html_index(report, report_dir));
 }
 
 std::string shown_path(const std::string& path, const fs::path& report_dir) {

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/util/text_files.h"
 
 namespace geomloss::evaluation {
 
@@ -19,10 +20,7 @@ namespace fs = std::filesystem;
 namespace {
 
 void write_file(const fs::path& path, const std::string& text, TablesReportResult& result) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << text;
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + path.string());
+  util::write_text(path, text);
   result.files.push_back(path);
 }
 

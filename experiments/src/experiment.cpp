@@ -20,6 +20,7 @@
 #include "geomloss/experiments/scene_difficulty.h"
 #include "geomloss/experiments/step_runner.h"
 #include "geomloss/experiments/weighting_check.h"
+#include "geomloss/util/text_files.h"
 
 namespace geomloss::experiments {
 
@@ -477,7 +478,7 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
   }
   summary["steps"] = step_json;
   summary["findings"] = result.findings;
-  std::ofstream(at.root / "experiment.json") << summary.dump(2) << "\n";
+  util::write_text(at.root / "experiment.json", summary.dump(2) + "\n");
   result.seconds = seconds;
   result.index_md = at.root / "index.md";
   result.index_html = at.root / "index.html";

@@ -10,6 +10,7 @@
 
 #include "geomloss/sfm/errors.h"
 #include "geomloss/trainers/train_option_table.h"
+#include "geomloss/util/text_files.h"
 #include "shipped_plans.h"
 
 namespace geomloss::experiments {
@@ -477,13 +478,11 @@ Plan parse_plan(const json& j, const std::string& path) {
 }
 
 Plan read_plan(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw sfm::FormatError(path.string(), "cannot open the plan");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  if (!std::filesystem::is_regular_file(path)) throw sfm::FormatError(path.string(), "cannot open the plan");
+  const std::string text = util::read_text(path);
   json j;
   try {
-    j = json::parse(ss.str());
+    j = json::parse(text);
   } catch (const json::parse_error& e) {
     throw sfm::FormatError(path.string(), sfm::FormatError::Where::kByteOffset, e.byte == 0 ? 0 : e.byte - 1,
                            std::string("JSON syntax: ") + e.what());

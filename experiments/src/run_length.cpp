@@ -1,22 +1,20 @@
 #include "geomloss/experiments/run_length.h"
 
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "geomloss/sfm/errors.h"
+#include "geomloss/util/text_files.h"
 
 namespace geomloss::experiments {
 
 std::int64_t iterations_run(const std::filesystem::path& run_dir) {
   const std::filesystem::path file = run_dir / "summary.json";
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw sfm::FormatError(file.string(), "cannot open the training run's summary");
-  std::stringstream text;
-  text << in.rdbuf();
-  const nlohmann::json summary = nlohmann::json::parse(text.str(), nullptr, false);
+  if (!std::filesystem::is_regular_file(file)) {
+    throw sfm::FormatError(file.string(), "cannot open the training run's summary");
+  }
+  const nlohmann::json summary = nlohmann::json::parse(util::read_text(file), nullptr, false);
   if (summary.is_discarded() || !summary.is_object()) throw sfm::FormatError(file.string(), "expected a JSON object");
   const auto stages = summary.find("stages");
   if (stages == summary.end() || !stages->is_array() || stages->empty()) {

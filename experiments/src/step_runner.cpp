@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "geomloss/util/subprocess.h"
+#include "geomloss/util/text_files.h"
 
 namespace geomloss::experiments {
 namespace {
@@ -22,12 +23,8 @@ std::string join(const std::vector<std::string>& args) {
   return s;
 }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+// The command a step folder was made by ("" when it has none).
+std::string stamped_command(const fs::path& stamp) { return fs::is_regular_file(stamp) ? util::read_text(stamp) : ""; }
 
 }  // namespace
 
@@ -41,7 +38,7 @@ const StepRecord& StepRunner::run(const std::string& name, const std::vector<std
   const std::string counter =
       total_ > 0 ? fmt::format("[{}/{}] ", records_.size() + 1, total_) : std::string();
   const fs::path stamp = out / ".step-command";
-  const bool same_command = read_text(stamp) == r.command;
+  const bool same_command = stamped_command(stamp) == r.command;
   if (!force_ && fs::exists(done_file) && same_command) {
     r.cached = true;
     std::cerr << counter << "[cached] " << r.command << "\n";
@@ -61,7 +58,7 @@ const StepRecord& StepRunner::run(const std::string& name, const std::vector<std
     std::cerr << counter << "$ " << r.command << "\n";
   }
   fs::create_directories(out);
-  std::ofstream(stamp) << r.command;
+  util::write_text(stamp, r.command);
   const auto start = std::chrono::steady_clock::now();
   try {
     r.exit_code = util::run_process(argv).shell_status();

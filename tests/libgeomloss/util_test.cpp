@@ -1,4 +1,4 @@
-// libgeomloss/util: the parallel loop, SplitMix64 and child processes.
+// libgeomloss/util: the parallel loop, SplitMix64, child processes and whole text files.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +16,7 @@
 #include "geomloss/util/hashing.h"
 #include "geomloss/util/parallel_for.h"
 #include "geomloss/util/subprocess.h"
+#include "geomloss/util/text_files.h"
 
 namespace geomloss::util {
 namespace {
@@ -105,6 +106,30 @@ TEST(util_subprocess, AProgramThatCannotStartIsAnErrorNamingIt) {
   ProcessOptions as_given;  // "sh" is not a path: without search_path it is not found
   EXPECT_THROW(run_process({"sh", "-c", "exit 0"}, as_given), std::system_error);
   EXPECT_THROW(run_process({}), std::invalid_argument);
+}
+
+// write_text replaces a file whole (no temporary left), read_text gives its bytes back (NUL and
+// CR included); both name the file when they cannot.
+TEST(util_text_files, WriteReplacesWholeAndReadGivesTheBytesBack) {
+  geomloss::testing::TempDir tmp("util_text");
+  const auto file = tmp.path() / "a.json";
+  const std::string bytes("line 1\r\n\0 binary\n", 17);
+  write_text(file, "an older, longer content that must not survive\n");
+  write_text(file, bytes);
+  EXPECT_EQ(read_text(file), bytes);
+  EXPECT_FALSE(std::filesystem::exists(tmp.path() / "a.json.tmp"));
+  try {
+    read_text(tmp.path() / "missing.txt");
+    ADD_FAILURE() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.txt: cannot open"), std::string::npos) << e.what();
+  }
+  try {
+    write_text(tmp.path() / "no_such_folder" / "b.txt", "x");
+    ADD_FAILURE() << "expected an error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("b.txt: cannot write"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

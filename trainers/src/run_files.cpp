@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "geomloss/util/text_files.h"
+
 namespace geomloss::trainers::detail {
 
 nlohmann::json read_json_file(const std::filesystem::path& file) {
@@ -15,13 +17,7 @@ nlohmann::json read_json_file(const std::filesystem::path& file) {
 }
 
 void write_json_file(const std::filesystem::path& file, const nlohmann::json& j) {
-  const auto tmp = file.parent_path() / (file.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out.flush()) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
-  std::filesystem::rename(tmp, file);
+  util::write_text(file, j.dump(2) + "\n");
 }
 
 JsonlLog::JsonlLog(std::filesystem::path file, std::int64_t keep_through) : file_(std::move(file)) {
