@@ -199,12 +199,13 @@ TableRun load_table_run(const std::filesystem::path& eval_dir) {
   const std::string path = (eval_dir / "summary.json").string();
   TableRun run;
   run.dir = eval_dir;
-  run.scene = record.summary["scene"].get<std::string>();
-  run.method = record.summary["method"].get<std::string>();
-  run.method_label = record.summary["method_label"].get<std::string>();
-  run.converged = record.summary["converged"].get<bool>();
+  run.info = record.info;
+  run.scene = run.info.scene;
+  run.method = run.info.method;
+  run.method_label = run.info.method_label;
+  run.converged = run.info.converged;
   run.summary = summary_from_json(record.summary, path);
-  const nlohmann::json& settings = record.summary["settings"];
+  const nlohmann::json& settings = run.info.settings;
   if (run.method == "beta") {
     const auto beta = settings.find("beta");
     if (beta == settings.end() || !beta->is_number()) {
@@ -220,7 +221,6 @@ TableRun load_table_run(const std::filesystem::path& eval_dir) {
     run.dataset_threshold = Threshold{(*t)["position_m"].get<double>(), (*t)["rotation_deg"].get<double>()};
   }
   run.results = std::move(record.results);
-  run.summary_json = std::move(record.summary);
   return run;
 }
 

@@ -44,11 +44,10 @@ class SlugSet {
 
 // settings[key] as a path, resolved against the evaluation directory when relative; empty
 // when absent.
-fs::path settings_path(const nlohmann::json& summary, const char* key, const fs::path& eval_dir) {
-  const auto settings = summary.find("settings");
-  if (settings == summary.end() || !settings->is_object()) return {};
-  const auto it = settings->find(key);
-  if (it == settings->end() || !it->is_string() || it->get<std::string>().empty()) return {};
+fs::path settings_path(const nlohmann::json& settings, const char* key, const fs::path& eval_dir) {
+  if (!settings.is_object()) return {};
+  const auto it = settings.find(key);
+  if (it == settings.end() || !it->is_string() || it->get<std::string>().empty()) return {};
   const fs::path p = it->get<std::string>();
   return p.is_absolute() ? p : eval_dir / p;
 }
@@ -91,10 +90,10 @@ namespace {
 void check_one_dataset_per_scene(const std::vector<TableRun>& runs) {
   std::map<std::string, const TableRun*> first;
   for (const TableRun& r : runs) {
-    const std::string fingerprint = r.summary_json.value("dataset_fingerprint", "");
+    const std::string& fingerprint = r.info.dataset_fingerprint;
     if (fingerprint.empty()) continue;
     const auto [it, inserted] = first.emplace(scene_key(r.scene), &r);
-    const std::string other = it->second->summary_json.value("dataset_fingerprint", "");
+    const std::string& other = it->second->info.dataset_fingerprint;
     if (!inserted && other != fingerprint) {
       throw std::invalid_argument("scene '" + r.scene + "': " + it->second->dir.string() + " evaluates dataset " +
                                   other + " but " + r.dir.string() + " evaluates dataset " + fingerprint +
@@ -149,7 +148,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
   std::vector<DatasetRow> dataset_rows;
   std::set<std::string> dataset_dirs;
   for (const TableRun& r : runs) {
-    const fs::path dir = settings_path(r.summary_json, "dataset_dir", r.dir);
+    const fs::path dir = settings_path(r.info.settings, "dataset_dir", r.dir);
     if (dir.empty() || !dataset_dirs.insert(fs::absolute(dir).lexically_normal().string()).second) continue;
     try {
       dataset_rows.push_back({datasets::dataset_name(dir), datasets::read_dataset_metadata(dir / "metadata.json")});
@@ -212,7 +211,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const TableRun& r = runs[i];
     const std::string slug = plot_slugs.make(r.scene + "-" + r.method_label);
-    const fs::path dataset_dir = settings_path(r.summary_json, "dataset_dir", r.dir);
+    const fs::path dataset_dir = settings_path(r.info.settings, "dataset_dir", r.dir);
     if (dataset_dir.empty()) {
       result.skipped.push_back(r.shown_dir + ": no camera map: summary.json has no settings.dataset_dir");
     } else {
@@ -235,7 +234,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
       add_plot(f, result);
       report.figures.push_back({run_caption(r) + ": sideways error against yaw, vertical against pitch", f});
     }
-    const fs::path run_dir = settings_path(r.summary_json, "run_dir", r.dir);
+    const fs::path run_dir = settings_path(r.info.settings, "run_dir", r.dir);
     if (run_dir.empty()) {
       // A reference predictor has no training to draw.
       if (is_trained_method(r.method)) {

@@ -39,12 +39,12 @@ namespace geomloss::evaluation {
 struct TableRun {
   std::filesystem::path dir;
   std::string shown_dir;  // how table notes name dir ("": as given); reports make it relative
-  std::string scene, method, method_label;
+  EvalInfo info;          // what the method is, its settings and the data's fingerprint
+  std::string scene, method, method_label;  // info's, for the tables' many look-ups
   bool converged = true;
   std::optional<double> beta;  // settings.beta of a "beta" run
   EvalSummary summary;
   std::vector<PoseResult> results;  // for accuracies at thresholds summary.json lacks
-  nlohmann::json summary_json;       // summary.json as read (settings, ...)
   // The dataset's own accuracy threshold summary.json records (std::nullopt when none).
   std::optional<Threshold> dataset_threshold;
 };
