@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(GEOMLOSS_BUILD_TESTS "Build the gtest suite" ON)
-option(GEOMLOSS_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(GEOMLOSS_BUILD_BENCH "Build the Google Benchmark programs (`make bench` turns it on; CI builds them)" OFF)
 option(GEOMLOSS_WITH_TORCH "Build the LibTorch ops (libgeomloss/torch) and the trainers" ON)
 option(GEOMLOSS_BUILD_FUZZERS "Build libFuzzer targets (clang, ASan+UBSan)" OFF)
 option(GEOMLOSS_BUILD_PYTHON "Build the Python package geomloss (python/; needs LibTorch and pybind11)" ON)

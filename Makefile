@@ -33,7 +33,11 @@ DEMO_DIR ?= demo-out
 demo: build
 	$(BUILD_DIR)/apps/geomloss demo --out $(DEMO_DIR)
 
-bench: build
+# The benchmarks (bench/) are not built by `make build` / `make test` (they cost minutes of a
+# newcomer's first build); this target turns them on in the build folder, builds and runs one.
+bench: configure
+	cmake -S . -B $(BUILD_DIR) -DGEOMLOSS_BUILD_BENCH=ON
+	cmake --build $(BUILD_DIR) -j $(JOBS)
 	$(BUILD_DIR)/bench/reprojection_op_bench
 
 # The .deb (CPack): $(BUILD_DIR)/geomloss_VERSION_ARCH.deb, Depends from dpkg-shlibdeps plus the

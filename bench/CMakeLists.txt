@@ -1,7 +1,7 @@
 # Google Benchmark programs. Speed is measured here, never asserted in tests.
 if(GEOMLOSS_WITH_TORCH)
   # The reprojection_loss op (forward + backward) against the same loss written with plain
-  # LibTorch tensor ops and autograd. `make bench` / `make demo` run it.
+  # LibTorch tensor ops and autograd. `make bench` runs it.
   geomloss_add_executable(reprojection_op_bench SOURCES reprojection_op_bench.cpp
                           LIBS geomloss::torch geomloss::test_support_torch benchmark::benchmark)
 endif()
