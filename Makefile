@@ -4,7 +4,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 
-.PHONY: all deps configure build test test-fast demo bench package install clean
+.PHONY: all deps configure build test test-fast demo bench check-time package install clean
 
 all: build
 
@@ -39,6 +39,10 @@ bench: configure
 	cmake -S . -B $(BUILD_DIR) -DGEOMLOSS_BUILD_BENCH=ON
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 	$(BUILD_DIR)/bench/reprojection_op_bench
+
+# Build from scratch into a fresh folder, run the tests and the demo, print where the time goes.
+check-time:
+	@bash scripts/check-time.sh
 
 # The .deb (CPack): $(BUILD_DIR)/geomloss_VERSION_ARCH.deb, Depends from dpkg-shlibdeps plus the
 # programs geomloss starts (gnuplot-nox) and the Python side (README, "Use geomloss from your code").
