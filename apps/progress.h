@@ -2,7 +2,9 @@
 //   synth: rendered 120/400 images (35.2 img/s, ETA 8 s)
 // On a terminal the line is redrawn in place with '\r' (at most 10 times a second); otherwise
 // (a log file, a pipe) a full line is printed at every 10 % and at least every 30 s, so
-// logs stay short. finish() prints the final line with the total time.
+// logs stay short. finish() prints the final line with the total time. A rate and an ETA are
+// shown only once kMeasurable seconds have passed (before, "--"): a rate over microseconds
+// ("2688172.0 img/s") says nothing.
 #pragma once
 
 #include <chrono>
@@ -17,6 +19,8 @@ namespace geomloss::apps {
 
 class ProgressLine {
  public:
+  static constexpr double kMeasurable = 0.5;  // seconds before a rate means anything
+
   // "<prefix>: <verb> done/total <unit> (<rate> <rate_unit>, ETA ...)".
   ProgressLine(std::string prefix, std::string verb, std::string unit, std::string rate_unit,
                std::size_t total, bool enabled = true)
@@ -63,9 +67,11 @@ class ProgressLine {
     if (!enabled_ || finished_) return;
     finished_ = true;
     const double s = seconds(Clock::now());
-    std::fprintf(stderr, "%s%s: %s %zu %s in %.1f s (%.1f %s)\n", tty_ ? "\r\033[K" : "", prefix_.c_str(),
-                 verb_.c_str(), total_, unit_.c_str(), s, s > 0 ? static_cast<double>(total_) / s : 0.0,
-                 rate_unit_.c_str());
+    const std::string rate =
+        s >= kMeasurable ? fmt::format("{:.1f} {}", static_cast<double>(total_ - start_done_) / s, rate_unit_)
+                         : "-- " + rate_unit_;
+    std::fprintf(stderr, "%s%s: %s %zu %s in %.1f s (%s)\n", tty_ ? "\r\033[K" : "", prefix_.c_str(),
+                 verb_.c_str(), total_, unit_.c_str(), s, rate.c_str());
     std::fflush(stderr);
   }
 
@@ -85,11 +91,12 @@ class ProgressLine {
 
   std::string line(std::size_t done, Clock::time_point now) const {
     const double s = seconds(now);
-    const double rate = s > 0 && done > start_done_ ? static_cast<double>(done - start_done_) / s : 0.0;
-    std::string eta = "ETA --";
-    if (rate > 0) eta = "ETA " + duration_text(static_cast<double>(total_ - done) / rate);
-    return fmt::format("{}: {} {}/{} {}{}{} ({:.1f} {}, {})", prefix_, verb_, done, total_, unit_,
-                       detail_.empty() ? "" : ", ", detail_, rate, rate_unit_, eta);
+    const double rate = s >= kMeasurable && done > start_done_ ? static_cast<double>(done - start_done_) / s : 0.0;
+    const std::string rate_text = rate > 0 ? fmt::format("{:.1f} {}", rate, rate_unit_) : "-- " + rate_unit_;
+    const std::string eta =
+        rate > 0 ? "ETA " + duration_text(static_cast<double>(total_ - done) / rate) : std::string("ETA --");
+    return fmt::format("{}: {} {}/{} {}{}{} ({}, {})", prefix_, verb_, done, total_, unit_,
+                       detail_.empty() ? "" : ", ", detail_, rate_text, eta);
   }
 
   std::string prefix_, verb_, unit_, rate_unit_, detail_;

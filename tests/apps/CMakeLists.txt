@@ -55,3 +55,7 @@ if(TARGET geomloss-torch)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_help_goldens.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(apps_help_goldens PROPERTIES LABELS cli TIMEOUT 120)
 endif()
+
+# The commands' progress line (apps/progress.h, header-only and private to apps/).
+geomloss_add_test(apps_progress_test SOURCES progress_test.cpp LIBS geomloss::test_support fmt::fmt LABELS unit)
+target_include_directories(apps_progress_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)

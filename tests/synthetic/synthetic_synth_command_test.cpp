@@ -110,7 +110,7 @@ TEST(SynthCommand, InspectReadsTheModel) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // Progress on stderr: not a terminal here, so whole lines, the last with the total time.
   EXPECT_NE(r.err.find("synth: building the street scene"), std::string::npos) << r.err;
-  EXPECT_TRUE(std::regex_search(r.err, std::regex("synth: rendered [0-9]+/15 images \\([0-9.]+ img/s, ETA ")))
+  EXPECT_TRUE(std::regex_search(r.err, std::regex("synth: rendered [0-9]+/15 images \\(([0-9.]+|--) img/s, ETA ")))
       << r.err;
   EXPECT_TRUE(std::regex_search(r.err, std::regex("synth: rendered 15 images in [0-9.]+ s"))) << r.err;
   EXPECT_EQ(r.err.find('\r'), std::string::npos);
