@@ -9,10 +9,12 @@
 #include <fmt/format.h>
 
 #include "csv.h"
+#include "geomloss/datasets/splits.h"
 #include "geomloss/quaternion.h"
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/sfm/errors.h"
 #include "geomloss/sfm/text_io.h"
+#include "geomloss/util/text_files.h"
 
 namespace geomloss::evaluation {
 
@@ -88,13 +90,6 @@ std::vector<Prediction> read_images_txt(const fs::path& file, std::vector<std::u
   return out;
 }
 
-void write_file(const fs::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  out.write(text.data(), static_cast<std::streamsize>(text.size()));
-  out.close();
-  if (!out) throw std::runtime_error("cannot write " + file.string());
-}
-
 }  // namespace
 
 std::vector<Prediction> read_predictions(const fs::path& file, std::vector<std::uint64_t>* lines) {
@@ -123,7 +118,7 @@ void write_predictions_csv(const fs::path& file, const std::vector<Prediction>& 
     row.push_back(g17(p.inference_ms));
     text += detail::csv_line(row);
   }
-  write_file(file, text);
+  util::write_text(file, text);
 }
 
 void write_predictions_images_txt(const fs::path& file, const std::vector<Prediction>& predictions) {
@@ -143,15 +138,12 @@ void write_predictions_images_txt(const fs::path& file, const std::vector<Predic
   }
   std::ostringstream text;
   sfm::write_colmap_images_text(scene, text, file.string());
-  write_file(file, text.str());
+  util::write_text(file, text.str());
 }
 
 SplitPredictions predictions_for_split(const datasets::Dataset& dataset, const std::string& split,
                                        const fs::path& file) {
-  const std::vector<sfm::image_t>* ids = nullptr;
-  if (split == "train") ids = &dataset.train;
-  else if (split == "test") ids = &dataset.test;
-  else throw std::invalid_argument("unknown split '" + split + "' (expected train or test)");
+  const std::vector<sfm::image_t>* ids = &datasets::split_ids(dataset, split);
   std::unordered_map<std::string, std::size_t> slot;  // name -> position in the split
   for (std::size_t i = 0; i < ids->size(); ++i) slot.emplace(dataset.scene.images.at((*ids)[i]).name, i);
 

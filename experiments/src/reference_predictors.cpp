@@ -1,5 +1,6 @@
 #include "geomloss/experiments/reference_predictors.h"
 
+#include "geomloss/datasets/splits.h"
 #include "geomloss/localizer/features.h"
 
 #include <chrono>
@@ -17,12 +18,6 @@ namespace geomloss::experiments {
 
 namespace gl = geomloss::localizer;
 
-const std::vector<sfm::image_t>& split_images(const datasets::Dataset& dataset, const std::string& split) {
-  if (split == "train") return dataset.train;
-  if (split == "test") return dataset.test;
-  throw std::invalid_argument("unknown split '" + split + "' (expected train or test)");
-}
-
 std::vector<evaluation::Prediction> mean_pose_predictions(const datasets::Dataset& dataset,
                                                           const std::string& split) {
   Eigen::Vector4d sum = Eigen::Vector4d::Zero();
@@ -36,7 +31,7 @@ std::vector<evaluation::Prediction> mean_pose_predictions(const datasets::Datase
   const Eigen::Vector4d mean_q = sum.normalized();
   const Eigen::Vector3d mean_centre = datasets::mean_centre(dataset.scene, dataset.train);
   std::vector<evaluation::Prediction> out;
-  for (sfm::image_t id : split_images(dataset, split)) {
+  for (sfm::image_t id : datasets::split_ids(dataset, split)) {
     evaluation::Prediction p;
     p.image = dataset.scene.images.at(id).name;
     p.centre = mean_centre;
@@ -55,6 +50,8 @@ evaluation::EvalInfo mean_pose_info(const datasets::Dataset& dataset, const std:
 
 RetrievalRun run_retrieval(const datasets::Dataset& dataset, const std::string& split,
                            const localizer::RetrievalOptions& options) {
+  // Before the index is built: an empty split is an error, not a minute of work first.
+  const std::vector<sfm::image_t>& queries = datasets::split_ids(dataset, split);
   const std::filesystem::path images = dataset.images_path();
   auto gray = [&](sfm::image_t id) {
     const sfm::Image& image = dataset.scene.images.at(id);
@@ -63,7 +60,7 @@ RetrievalRun run_retrieval(const datasets::Dataset& dataset, const std::string& 
   gl::RetrievalIndex index(options);
   for (sfm::image_t id : dataset.train) index.add(gray(id));
   RetrievalRun run;
-  for (sfm::image_t id : split_images(dataset, split)) {
+  for (sfm::image_t id : queries) {
     const auto start = std::chrono::steady_clock::now();
     const gl::RetrievalMatch match = index.nearest(gray(id));
     const sfm::Image& nearest = dataset.scene.images.at(dataset.train[match.index]);
@@ -115,7 +112,7 @@ MapSource resolve_map_source(const BaselineOptions& options, const datasets::Dat
   if (!options.database.empty()) return MapSource::kDatabase;
   if (!dataset.keys_path().empty()) {
     const std::filesystem::path images = dataset.images_path();
-    for (const std::vector<sfm::image_t>* ids : {&dataset.train, &split_images(dataset, split)}) {
+    for (const std::vector<sfm::image_t>* ids : {&dataset.train, &datasets::split_ids(dataset, split)}) {
       for (sfm::image_t id : *ids) {
         if (!std::filesystem::is_regular_file(images / dataset.scene.images.at(id).name)) return MapSource::kKeys;
       }
@@ -158,8 +155,7 @@ gl::Map build_map(const BaselineOptions& o, const datasets::Dataset& dataset, Ma
 
 BaselineRun run_baseline(const datasets::Dataset& dataset, const std::string& split,
                          const BaselineOptions& o, const BaselineHooks& hooks) {
-  const std::vector<sfm::image_t>& ids = split_images(dataset, split);
-  if (ids.empty()) throw std::runtime_error(dataset.dir.string() + ": the " + split + " split is empty");
+  const std::vector<sfm::image_t>& ids = datasets::split_ids(dataset, split);
   const MapSource source = resolve_map_source(o, dataset, split);
   const std::string source_name = map_source_name(source);
   auto note = [&](const std::string& m) {

@@ -14,6 +14,7 @@
 
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/datasets/splits.h"
 #include "geomloss/testing/scenes.h"
 
 namespace geomloss::datasets {
@@ -114,6 +115,24 @@ TEST(sfm_dataset, WriteReadRoundTripWithKnownOffsetAndLists) {
   EXPECT_NEAR(label.x(), -103.0, 1e-9);
   EXPECT_NEAR(label.y(), -4.0, 1e-9);
   EXPECT_NEAR(label.z(), 6.0, 1e-9);
+}
+
+TEST(sfm_dataset, SplitsByNameAndAnEmptyOneSaysHowToMakeIt) {
+  Dataset d;
+  d.dir = "/data/kermit";
+  d.train = {1, 2};
+  EXPECT_EQ(split_ids(d, "train"), (std::vector<geomloss::sfm::image_t>{1, 2}));
+  try {
+    split_ids(d, "test");
+    ADD_FAILURE() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("the test split of the dataset /data/kermit is empty (/data/kermit/test.txt lists no image)"),
+              std::string::npos) << what;
+    EXPECT_NE(what.find("--test-every N"), std::string::npos) << what;
+    EXPECT_NE(what.find("--test-list FILE"), std::string::npos) << what;
+  }
+  EXPECT_THROW(split_ids(d, "validation"), std::invalid_argument);
 }
 
 TEST(sfm_dataset, AbsoluteImagesDirIsKept) {

@@ -119,6 +119,31 @@ TEST(sfm_import_cli, ColmapModelImportsAndReadsBack) {
   EXPECT_EQ(read_dataset(out).test.size(), 2u);  // default --test-every 8: kermit000, kermit008
 }
 
+// A dataset imported without test images: the commands that need them say which split of which
+// dataset is empty and how to make one, not an internal message ("summarize: no results").
+TEST(sfm_import_cli, AnEmptyTestSplitIsNamedByTheCommandsThatNeedIt) {
+  REALDATA_OR_SKIP(root);
+  const fs::path model = root / "colmap-kermit" / "bin";
+  if (!fs::is_directory(model)) GTEST_SKIP() << model << " does not exist";
+  TempDir tmp("import_cli_empty");
+  const fs::path out = tmp.path() / "kermit";
+  const CommandResult imported = run_geomloss("import --format colmap --input " + quote(model.string()) + " --out " +
+                                                  quote(out.string()) + " --test-every 0",
+                                              tmp.path());
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  EXPECT_NE(imported.out.find("warning: the test split is empty"), std::string::npos) << imported.out;
+  for (const std::string command : {"eval --mean-pose", "localize --retrieval", "localize"}) {
+    const CommandResult r = run_geomloss(command + " --data " + quote(out.string()) + " --out " +
+                                             quote((tmp.path() / "eval").string()),
+                                         tmp.path());
+    EXPECT_NE(r.exit_code, 0) << command;
+    EXPECT_NE(r.err.find("the test split of the dataset " + out.string() + " is empty"), std::string::npos)
+        << command << ": " << r.err;
+    EXPECT_NE(r.err.find("--test-every N"), std::string::npos) << command << ": " << r.err;
+    EXPECT_EQ(r.err.find("summarize"), std::string::npos) << command << ": " << r.err;
+  }
+}
+
 TEST(sfm_import_cli, BundlerWithListReportsUnregisteredCameras) {
   REALDATA_OR_SKIP(root);
   const fs::path set = root / "bundler-kermit";

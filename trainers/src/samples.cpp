@@ -4,20 +4,14 @@
 #include <string>
 
 #include "geomloss/quaternion.h"
+#include "geomloss/datasets/splits.h"
 #include "geomloss/datasets/visibility.h"
 
 namespace geomloss::trainers {
 
 std::vector<PoseSample> make_samples(const datasets::Dataset& dataset, const std::string& split,
                                      const SampleOptions& options) {
-  const std::vector<sfm::image_t>* ids = nullptr;
-  if (split == "train") ids = &dataset.train;
-  else if (split == "test") ids = &dataset.test;
-  else throw std::invalid_argument("unknown split '" + split + "' (expected train or test)");
-  if (ids->empty()) {
-    throw std::invalid_argument((dataset.dir / (split + ".txt")).string() + ": the " + split +
-                                " split is empty");
-  }
+  const std::vector<sfm::image_t>* ids = &datasets::split_ids(dataset, split);
   std::vector<datasets::ImageVisibility> visibility;
   if (options.with_points) {
     datasets::VisibilityOptions vo;

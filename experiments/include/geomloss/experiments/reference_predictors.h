@@ -14,8 +14,6 @@
 
 namespace geomloss::experiments {
 
-// The images of a split ("train" or "test"); std::invalid_argument for another name.
-const std::vector<sfm::image_t>& split_images(const datasets::Dataset& dataset, const std::string& split);
 
 // The constant predictor a regressor must beat: for every image, the mean training centre and
 // the normalised mean of the training quaternions (signs aligned to the running sum's

@@ -1,0 +1,18 @@
+// A dataset's splits by name, for the commands that work on one ("train" or "test"): an empty
+// split is an error that says which split of which dataset and how to make one, never an
+// internal message further down (such as a summary of no results).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "geomloss/datasets/dataset.h"
+
+namespace geomloss::datasets {
+
+// The image ids of `split`, in its file's order. std::invalid_argument for a name other than
+// train and test, and for an empty split: "the test split of the dataset DIR is empty (DIR/test.txt
+// lists no image): import it again with --test-every N or --test-list FILE".
+const std::vector<sfm::image_t>& split_ids(const Dataset& dataset, const std::string& split);
+
+}  // namespace geomloss::datasets
