@@ -102,11 +102,13 @@ void add_import_command(CLI::App& app) {
                   "Images folder recorded in metadata.json (default: the source's); every listed image must be "
                   "there and decode at its camera's size");
   cmd->add_option("--list", o->list, "bundler: list.txt (default: list.txt beside bundle.out)");
-  cmd->add_option("--test-list", o->test_list,
-                  "colmap/nvm/bundler: file of test image names, lines 'name' or 'name 0 focal' (the rest train)");
-  cmd->add_option("--test-every", o->test_every,
-                  "colmap/nvm/bundler: names sorted, every N-th from the first to test (0: none)")
-      ->capture_default_str();
+  CLI::Option* test_list = cmd->add_option(
+      "--test-list", o->test_list,
+      "colmap/nvm/bundler: file of test image names, lines 'name' or 'name 0 focal' (the rest train)");
+  CLI::Option* test_every = cmd->add_option("--test-every", o->test_every,
+                                            "colmap/nvm/bundler: names sorted, every N-th from the first to test (0: none)")
+                                ->capture_default_str();
+  test_list->excludes(test_every);  // two ways to give the split: one, never a silent choice
   cmd->add_flag("--overwrite", o->overwrite, "Replace a dataset already in --out");
   cmd->add_option("--details", o->details, "Skipped items listed in the summary")->capture_default_str();
   cmd->add_option("--nvm-origin", o->nvm_origin,

@@ -144,6 +144,20 @@ TEST(sfm_import_cli, AnEmptyTestSplitIsNamedByTheCommandsThatNeedIt) {
   }
 }
 
+// The split is given one way: --test-list and --test-every together are refused before anything
+// is read (it used to take the list silently).
+TEST(sfm_import_cli, TestListAndTestEveryExcludeEachOther) {
+  TempDir tmp("import_cli_excludes");
+  const CommandResult r = run_geomloss("import --format colmap --input " + quote((tmp.path() / "model").string()) +
+                                           " --out " + quote((tmp.path() / "out").string()) +
+                                           " --test-every 5 --test-list " + quote((tmp.path() / "test.txt").string()),
+                                       tmp.path());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("--test-list"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("excludes --test-every"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(tmp.path() / "out"));
+}
+
 TEST(sfm_import_cli, BundlerWithListReportsUnregisteredCameras) {
   REALDATA_OR_SKIP(root);
   const fs::path set = root / "bundler-kermit";
