@@ -54,15 +54,15 @@ struct RowLabel {
 };
 
 RowLabel loss_row_label(const TableRun& run) {
-  if (run.method == "beta") {
+  if (run.info.method == "beta") {
     const std::string b = beta_text(*run.beta);
     return {"β = " + b, "$\\beta = " + b + "$", "beta = " + b};
   }
-  if (run.method == "sigma") return {"learned σ", "learned $\\sigma$", "learned sigma"};
-  if (run.method == "reprojection") {
+  if (run.info.method == "sigma") return {"learned σ", "learned $\\sigma$", "learned sigma"};
+  if (run.info.method == "reprojection") {
     return {"reprojection from scratch", "reprojection from scratch", "reprojection from scratch"};
   }
-  if (run.method == "weighted-reprojection") {
+  if (run.info.method == "weighted-reprojection") {
     return {"learned weighting of reprojection, x and q", "learned weighting of reprojection, $x$ and $q$",
             "learned weighting of reprojection, x and q"};
   }
@@ -92,7 +92,7 @@ std::vector<std::string> scenes_in_order(const std::vector<TableRun>& runs) {
   std::vector<std::string> scenes;
   std::set<std::string> seen;
   for (const TableRun& r : runs) {
-    if (seen.insert(scene_key(r.scene)).second) scenes.push_back(r.scene);
+    if (seen.insert(scene_key(r.info.scene)).second) scenes.push_back(r.info.scene);
   }
   return scenes;
 }
@@ -100,12 +100,12 @@ std::vector<std::string> scenes_in_order(const std::vector<TableRun>& runs) {
 void check_unique(const std::vector<TableRun>& runs) {
   std::map<std::string, const TableRun*> seen;
   for (const TableRun& r : runs) {
-    const std::string key = scene_key(r.scene) + "\n" + r.method + "\n" + r.method_label + "\n" +
+    const std::string key = scene_key(r.info.scene) + "\n" + r.info.method + "\n" + r.info.method_label + "\n" +
                             (r.beta ? g9(*r.beta) : "");
     const auto [it, fresh] = seen.emplace(key, &r);
     if (!fresh) {
-      throw std::invalid_argument("two evaluations of scene '" + r.scene + "', method '" +
-                                  r.method + "' (" + r.method_label + "): " +
+      throw std::invalid_argument("two evaluations of scene '" + r.info.scene + "', method '" +
+                                  r.info.method + "' (" + r.info.method_label + "): " +
                                   it->second->dir.string() + " and " + r.dir.string());
     }
   }
@@ -122,7 +122,7 @@ double accuracy_at(const TableRun& run, const Threshold& t) {
 
 // median x, median q, accuracy cells of a run (or "does not converge" across the three).
 void append_measured(std::vector<TableCell>& row, const TableRun& run, const Threshold& t) {
-  if (!run.converged) {
+  if (!run.info.converged) {
     row.push_back(not_converged_cell(3, 3));
     return;
   }
@@ -137,10 +137,10 @@ void append_measured(std::vector<TableCell>& row, const TableRun& run, const Thr
 void append_paper(std::vector<TableCell>& row, const PaperResults& paper, const TableRun& run,
                   const Threshold& t) {
   const PaperEntry* x =
-      paper.find("Table 2", run.scene, run.method, run.beta, "median_position_m");
+      paper.find("Table 2", run.info.scene, run.info.method, run.beta, "median_position_m");
   const PaperEntry* q =
-      paper.find("Table 2", run.scene, run.method, run.beta, "median_rotation_deg");
-  const PaperEntry* a = paper.find("Table 2", run.scene, run.method, run.beta, "accuracy", t);
+      paper.find("Table 2", run.info.scene, run.info.method, run.beta, "median_rotation_deg");
+  const PaperEntry* a = paper.find("Table 2", run.info.scene, run.info.method, run.beta, "accuracy", t);
   for (const PaperEntry* e : {x, q, a}) {
     if (e != nullptr && e->not_converged) {
       row.push_back(not_converged_cell(3, 3));
@@ -177,7 +177,7 @@ TableCell pose_cell(double x, double q) {
 const TableRun* best_run(const std::vector<const TableRun*>& candidates) {
   const TableRun* best = nullptr;
   for (const TableRun* r : candidates) {
-    if (!r->converged) continue;
+    if (!r->info.converged) continue;
     if (best == nullptr ||
         std::make_pair(r->summary.median_position_m, r->summary.median_rotation_deg) <
             std::make_pair(best->summary.median_position_m, best->summary.median_rotation_deg)) {
@@ -200,13 +200,9 @@ TableRun load_table_run(const std::filesystem::path& eval_dir) {
   TableRun run;
   run.dir = eval_dir;
   run.info = record.info;
-  run.scene = run.info.scene;
-  run.method = run.info.method;
-  run.method_label = run.info.method_label;
-  run.converged = run.info.converged;
   run.summary = summary_from_json(record.summary, path);
   const nlohmann::json& settings = run.info.settings;
-  if (run.method == "beta") {
+  if (run.info.method == "beta") {
     const auto beta = settings.find("beta");
     if (beta == settings.end() || !beta->is_number()) {
       throw sfm::FormatError(path, "a \"beta\" evaluation needs a number at settings.beta");
@@ -231,7 +227,7 @@ Threshold scene_threshold(const std::string& scene, const std::vector<TableRun>&
     return it->second;
   }
   for (const TableRun& r : runs) {
-    if (scene_key(r.scene) == key && r.dataset_threshold) return *r.dataset_threshold;
+    if (scene_key(r.info.scene) == key && r.dataset_threshold) return *r.dataset_threshold;
   }
   if (const std::optional<Threshold> t = paper.accuracy_threshold(scene)) return *t;
   return options.default_threshold;
@@ -244,12 +240,12 @@ std::vector<Table> loss_function_tables(const std::vector<TableRun>& runs,
   for (const std::string& scene : scenes_in_order(runs)) {
     std::vector<const TableRun*> rows;
     for (const TableRun& r : runs) {
-      if (scene_key(r.scene) == scene_key(scene) && loss_row_rank(r.method) >= 0) rows.push_back(&r);
+      if (scene_key(r.info.scene) == scene_key(scene) && loss_row_rank(r.info.method) >= 0) rows.push_back(&r);
     }
     if (rows.empty()) continue;
     std::stable_sort(rows.begin(), rows.end(), [](const TableRun* a, const TableRun* b) {
-      if (loss_row_rank(a->method) != loss_row_rank(b->method)) {
-        return loss_row_rank(a->method) < loss_row_rank(b->method);
+      if (loss_row_rank(a->info.method) != loss_row_rank(b->info.method)) {
+        return loss_row_rank(a->info.method) < loss_row_rank(b->info.method);
       }
       return a->beta.value_or(0) < b->beta.value_or(0);
     });
@@ -342,7 +338,7 @@ Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper,
   check_unique(runs);
   std::vector<const MethodColumn*> present;
   for (const MethodColumn& m : method_columns()) {
-    if (std::any_of(runs.begin(), runs.end(), [&](const TableRun& r) { return r.method == m.method; })) {
+    if (std::any_of(runs.begin(), runs.end(), [&](const TableRun& r) { return r.info.method == m.method; })) {
       present.push_back(&m);
     }
   }
@@ -377,7 +373,7 @@ Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper,
     for (const MethodColumn* m : present) {
       std::vector<const TableRun*> candidates;
       for (const TableRun& r : runs) {
-        if (scene_key(r.scene) == scene_key(scene) && r.method == m->method) candidates.push_back(&r);
+        if (scene_key(r.info.scene) == scene_key(scene) && r.info.method == m->method) candidates.push_back(&r);
       }
       const TableRun* best = best_run(candidates);
       if (candidates.empty()) {
@@ -390,7 +386,7 @@ Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper,
           // The method's id, not its title: notes go into LaTeX as text, where a Greek
           // letter would need extra packages.
           table.notes.push_back(fmt::format("{}, {}: the best of {} runs is shown, {} ({}).", scene,
-                                            m->method, candidates.size(), best->method_label,
+                                            m->method, candidates.size(), best->info.method_label,
                                             best->shown_dir.empty() ? best->dir.string() : best->shown_dir));
         }
       }
@@ -458,9 +454,9 @@ std::vector<Table> mean_median_tables(const std::vector<TableRun>& runs, const P
       return cell(t, t, {g9(*v)});
     };
     for (const TableRun& r : runs) {
-      if (scene_key(r.scene) != scene_key(scene)) continue;
-      std::vector<TableCell> row{plain_cell(r.method_label)};
-      if (!r.converged) {
+      if (scene_key(r.info.scene) != scene_key(scene)) continue;
+      std::vector<TableCell> row{plain_cell(r.info.method_label)};
+      if (!r.info.converged) {
         row.push_back(not_converged_cell(4, 4));
       } else {
         const EvalSummary& s = r.summary;

@@ -64,7 +64,7 @@ std::string units_of(const fs::path& dataset_dir) {
 }
 
 std::string run_caption(const TableRun& r) {
-  return r.scene + ", " + r.method_label + (r.converged ? "" : " (did not converge)");
+  return r.info.scene + ", " + r.info.method_label + (r.info.converged ? "" : " (did not converge)");
 }
 
 }  // namespace
@@ -92,10 +92,10 @@ void check_one_dataset_per_scene(const std::vector<TableRun>& runs) {
   for (const TableRun& r : runs) {
     const std::string& fingerprint = r.info.dataset_fingerprint;
     if (fingerprint.empty()) continue;
-    const auto [it, inserted] = first.emplace(scene_key(r.scene), &r);
+    const auto [it, inserted] = first.emplace(scene_key(r.info.scene), &r);
     const std::string& other = it->second->info.dataset_fingerprint;
     if (!inserted && other != fingerprint) {
-      throw std::invalid_argument("scene '" + r.scene + "': " + it->second->dir.string() + " evaluates dataset " +
+      throw std::invalid_argument("scene '" + r.info.scene + "': " + it->second->dir.string() + " evaluates dataset " +
                                   other + " but " + r.dir.string() + " evaluates dataset " + fingerprint +
                                   " (other images, labels or split): a table must not mix them");
     }
@@ -167,14 +167,14 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
   // Error CDFs, one pair per scene, one curve per evaluation.
   std::vector<std::string> scenes;
   for (const TableRun& r : runs) {
-    if (std::find(scenes.begin(), scenes.end(), r.scene) == scenes.end()) scenes.push_back(r.scene);
+    if (std::find(scenes.begin(), scenes.end(), r.info.scene) == scenes.end()) scenes.push_back(r.info.scene);
   }
   SlugSet plot_slugs;
   for (const std::string& scene : scenes) {
     std::vector<ErrorSeries> position, rotation, reprojection;
     for (const TableRun& r : runs) {
-      if (r.scene != scene) continue;
-      ErrorSeries p{r.method_label + (r.converged ? "" : " (did not converge)"), {}};
+      if (r.info.scene != scene) continue;
+      ErrorSeries p{r.info.method_label + (r.info.converged ? "" : " (did not converge)"), {}};
       ErrorSeries q = p, px = p;
       for (const PoseResult& pr : r.results) {
         p.errors.push_back(position_error_m(pr));
@@ -210,7 +210,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
   // Maps and training curves, per evaluation, where their data can be found.
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const TableRun& r = runs[i];
-    const std::string slug = plot_slugs.make(r.scene + "-" + r.method_label);
+    const std::string slug = plot_slugs.make(r.info.scene + "-" + r.info.method_label);
     const fs::path dataset_dir = settings_path(r.info.settings, "dataset_dir", r.dir);
     if (dataset_dir.empty()) {
       result.skipped.push_back(r.shown_dir + ": no camera map: summary.json has no settings.dataset_dir");
@@ -237,7 +237,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
     const fs::path run_dir = settings_path(r.info.settings, "run_dir", r.dir);
     if (run_dir.empty()) {
       // A reference predictor has no training to draw.
-      if (is_trained_method(r.method)) {
+      if (is_trained_method(r.info.method)) {
         result.skipped.push_back(r.shown_dir + ": no training curves: summary.json has no settings.run_dir");
       }
     } else if (!fs::exists(run_dir / "log.jsonl")) {

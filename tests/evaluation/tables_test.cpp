@@ -20,10 +20,10 @@ TableRun run(const std::string& scene, const std::string& method, const std::str
              std::optional<double> beta = std::nullopt) {
   TableRun r;
   r.dir = "evals/" + scene + "-" + label;
-  r.scene = scene;
-  r.method = method;
-  r.method_label = label;
-  r.converged = converged;
+  r.info.scene = scene;
+  r.info.method = method;
+  r.info.method_label = label;
+  r.info.converged = converged;
   r.beta = beta;
   r.summary.count = 10;
   r.summary.median_position_m = x;
@@ -316,7 +316,7 @@ TEST(evaluation_tables, LoadTableRunFromAnEvalDir) {
   write_eval_dir(tmp.path() / "eval", dataset, results,
                  testing::make_info("beta", "beta = 250", "fixture", true, {{"beta", 250}}), 5);
   const TableRun r = load_table_run(tmp.path() / "eval");
-  EXPECT_EQ(r.scene, "fixture");
+  EXPECT_EQ(r.info.scene, "fixture");
   EXPECT_EQ(r.beta, 250.0);
   EXPECT_DOUBLE_EQ(r.summary.median_position_m, 1.0);
   EXPECT_EQ(r.results.size(), 3u);

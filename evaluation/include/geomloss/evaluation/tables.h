@@ -39,9 +39,7 @@ namespace geomloss::evaluation {
 struct TableRun {
   std::filesystem::path dir;
   std::string shown_dir;  // how table notes name dir ("": as given); reports make it relative
-  EvalInfo info;          // what the method is, its settings and the data's fingerprint
-  std::string scene, method, method_label;  // info's, for the tables' many look-ups
-  bool converged = true;
+  EvalInfo info;          // scene, method, label, converged, settings and the data's fingerprint
   std::optional<double> beta;  // settings.beta of a "beta" run
   EvalSummary summary;
   std::vector<PoseResult> results;  // for accuracies at thresholds summary.json lacks
