@@ -143,13 +143,13 @@ void write_predictions_images_txt(const fs::path& file, const std::vector<Predic
 
 SplitPredictions predictions_for_split(const datasets::Dataset& dataset, const std::string& split,
                                        const fs::path& file) {
-  const std::vector<sfm::image_t>* ids = &datasets::split_ids(dataset, split);
+  const std::vector<sfm::image_t>& ids = datasets::split_ids(dataset, split);
   std::unordered_map<std::string, std::size_t> slot;  // name -> position in the split
-  for (std::size_t i = 0; i < ids->size(); ++i) slot.emplace(dataset.scene.images.at((*ids)[i]).name, i);
+  for (std::size_t i = 0; i < ids.size(); ++i) slot.emplace(dataset.scene.images.at(ids[i]).name, i);
 
   std::vector<std::uint64_t> lines;
   const std::vector<Prediction> read = read_predictions(file, &lines);
-  std::vector<const Prediction*> given(ids->size(), nullptr);
+  std::vector<const Prediction*> given(ids.size(), nullptr);
   for (std::size_t i = 0; i < read.size(); ++i) {
     const auto it = slot.find(read[i].image);
     if (it == slot.end()) {
@@ -160,13 +160,13 @@ SplitPredictions predictions_for_split(const datasets::Dataset& dataset, const s
     given[it->second] = &read[i];
   }
   SplitPredictions out;
-  for (std::size_t i = 0; i < ids->size(); ++i) {
+  for (std::size_t i = 0; i < ids.size(); ++i) {
     if (given[i]) {
       out.predictions.push_back(*given[i]);
       continue;
     }
     Prediction none;
-    none.image = dataset.scene.images.at((*ids)[i]).name;
+    none.image = dataset.scene.images.at(ids[i]).name;
     none.localized = false;
     out.missing.push_back(none.image);
     out.predictions.push_back(std::move(none));

@@ -214,11 +214,7 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
     const PlanFigure2& f = *plan.figure2;
     const std::string data_dir = data.at(f.dataset).string();
     TrainOptions options = plan.train;
-    for (const auto& kv : f.train) {
-      const auto it = std::find_if(options.begin(), options.end(), [&](const auto& o2) { return o2.first == kv.first; });
-      if (it != options.end()) it->second = kv.second;
-      else options.push_back(kv);
-    }
+    for (const auto& [name, value] : f.train) set_option(options, name, value);
     for (double beta : f.betas) {
       const std::string tag = fmt::format("beta-{:g}", beta);
       const fs::path run = at.root / "figure2" / "runs" / tag, eval = at.root / "figure2" / "evals" / tag;
@@ -415,31 +411,32 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
       steps.records().size(), plan.seeds.front())}};
 
   // Errors against training length: each length series at the iterations its runs took.
-  nlohmann::json lengths = nlohmann::json::object();
-  for (const PlanDataset& d : plan.datasets) {
-    if (plan.against_iterations.empty()) break;
-    std::vector<ev::LengthSeries> curves;
-    for (const PlanLengthSeries& s : plan.against_iterations) {
-      ev::LengthSeries curve{s.label, {}};
-      nlohmann::json points = nlohmann::json::array();
-      for (const std::string& name : s.methods) {
-        std::vector<double> iterations;
-        for (std::uint64_t seed : plan.seeds) iterations.push_back(static_cast<double>(iterations_run(at.run(d.name, seed, name))));
-        const MethodAggregate a = aggregate(evals.at(d.name).at(name), thresholds.at(d.name));
-        curve.points.push_back({ev::median(iterations), a.position_m.median, a.rotation_deg.median, a.reprojection_px.median});
-        points.push_back({{"method", name}, {"iterations_per_seed", iterations},
-                          {"median_position_m", a.position_m.median}, {"median_rotation_deg", a.rotation_deg.median},
-                          {"median_reprojection_px", number_or_null(a.reprojection_px.median)}});
+  if (!plan.against_iterations.empty()) {
+    nlohmann::json lengths = nlohmann::json::object();
+    for (const PlanDataset& d : plan.datasets) {
+      std::vector<ev::LengthSeries> curves;
+      for (const PlanLengthSeries& s : plan.against_iterations) {
+        ev::LengthSeries curve{s.label, {}};
+        nlohmann::json points = nlohmann::json::array();
+        for (const std::string& name : s.methods) {
+          std::vector<double> iterations;
+          for (std::uint64_t seed : plan.seeds) iterations.push_back(static_cast<double>(iterations_run(at.run(d.name, seed, name))));
+          const MethodAggregate a = aggregate(evals.at(d.name).at(name), thresholds.at(d.name));
+          curve.points.push_back({ev::median(iterations), a.position_m.median, a.rotation_deg.median, a.reprojection_px.median});
+          points.push_back({{"method", name}, {"iterations_per_seed", iterations},
+                            {"median_position_m", a.position_m.median}, {"median_rotation_deg", a.rotation_deg.median},
+                            {"median_reprojection_px", number_or_null(a.reprojection_px.median)}});
+        }
+        curves.push_back(std::move(curve));
+        lengths[d.name][s.label] = points;
       }
-      curves.push_back(std::move(curve));
-      lengths[d.name][s.label] = points;
+      const std::string caption = fmt::format(
+          "{}: median test errors against the iterations trained (each point the median over seeds)", d.name);
+      report.key_figures.push_back(
+          {caption, ev::plot_errors_against_length(curves, caption, "m", at.root / "plots" / ("against_iterations_" + d.name))});
     }
-    const std::string caption = fmt::format(
-        "{}: median test errors against the iterations trained (each point the median over seeds)", d.name);
-    report.key_figures.push_back(
-        {caption, ev::plot_errors_against_length(curves, caption, "m", at.root / "plots" / ("against_iterations_" + d.name))});
+    summary["against_iterations"] = lengths;
   }
-  if (!plan.against_iterations.empty()) summary["against_iterations"] = lengths;
 
   // Detailed tables and plots: the first seed's runs and every predictor.
   std::vector<fs::path> detail_dirs;

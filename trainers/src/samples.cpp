@@ -11,20 +11,20 @@ namespace geomloss::trainers {
 
 std::vector<PoseSample> make_samples(const datasets::Dataset& dataset, const std::string& split,
                                      const SampleOptions& options) {
-  const std::vector<sfm::image_t>* ids = &datasets::split_ids(dataset, split);
+  const std::vector<sfm::image_t>& ids = datasets::split_ids(dataset, split);
   std::vector<datasets::ImageVisibility> visibility;
   if (options.with_points) {
     datasets::VisibilityOptions vo;
     vo.max_points_per_image = options.max_points_per_image;
     vo.seed = options.seed;
     vo.frame_offset = dataset.metadata.frame_offset;
-    visibility = datasets::compute_visibility(dataset.scene, *ids, vo);
+    visibility = datasets::compute_visibility(dataset.scene, ids, vo);
   }
   const auto images_dir = dataset.images_path();
   std::vector<PoseSample> samples;
-  samples.reserve(ids->size());
-  for (std::size_t i = 0; i < ids->size(); ++i) {
-    const sfm::Image& image = dataset.scene.images.at((*ids)[i]);
+  samples.reserve(ids.size());
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const sfm::Image& image = dataset.scene.images.at(ids[i]);
     PoseSample s;
     s.name = image.name;
     s.path = images_dir / image.name;

@@ -153,11 +153,12 @@ std::vector<Option> make_table() {
               positive()));
   add(setting("checkpoint-every", &S::checkpoint_every, "Iterations between checkpoints", positive()));
   add(setting("cache-mib", &S::cache_mib, "Memory for resized images kept between epochs (MiB)"));
-  for (const char* name : {"dist-url", "rank", "world-size", "dist-backend", "dist-timeout", "resume"}) {
-    const bool number = std::string(name) == "rank" || std::string(name) == "world-size" ||
-                        std::string(name) == "dist-timeout";
-    add(process(name, std::string(name) == "resume" ? Kind::kFlag : number ? Kind::kNumber : Kind::kWord));
-  }
+  add(process("dist-url", Kind::kWord));
+  add(process("rank", Kind::kNumber));
+  add(process("world-size", Kind::kNumber));
+  add(process("dist-backend", Kind::kWord));
+  add(process("dist-timeout", Kind::kNumber));
+  add(process("resume", Kind::kFlag));
   Option& other = add(setting("allow-other-dataset", &S::allow_other_dataset,
                               "Fine-tune (--init) or resume a network trained on a dataset with another fingerprint "
                               "(other images, labels or split); refused otherwise",
