@@ -1,5 +1,6 @@
 // `geomloss experiment --plan PLAN --out DIR` and `geomloss demo`: an experiment plan run step
 // by step, aggregated over seeds and reported (experiments/experiment.h, docs/reproducing.md).
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -8,6 +9,7 @@
 
 #include "commands.h"
 #include "geomloss/experiments/experiment.h"
+#include "geomloss/experiments/experiment_steps.h"
 #include "geomloss/experiments/plan.h"
 #include "sibling_binary.h"
 
@@ -61,12 +63,16 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "Experiment directory (datasets, runs, evaluations, report)")->capture_default_str();
   cmd->add_flag("--force", o->force, "Redo every step, even those cached from an earlier run");
   cmd->add_option("--threads", o->threads, "Threads for each step (0: all cores)")->capture_default_str();
-  cmd->add_flag("--show-plan", o->show_plan, "Check the plan, print its methods' schedules and stop");
+  cmd->add_flag("--show-plan", o->show_plan, "Check the plan, print its methods' schedules and the commands of its steps, and stop");
   cmd->callback([o] {
     const ex::Plan plan = load_plan(o->plan);
     if (o->show_plan) {
       std::cout << plan.title << "\n  seeds: " << plan.seeds.size() << ", datasets: " << plan.datasets.size() << "\n";
       for (const auto& m : plan.methods) std::cout << "  " << m.name << ": " << plan.schedule(m) << "\n";
+      const ex::ExperimentLayout at{std::filesystem::absolute(o->out).lexically_normal()};
+      const std::vector<ex::ExperimentStep> steps = ex::experiment_steps(plan, at, o->threads);
+      std::cout << "steps (" << steps.size() << "), each cached by its command line:\n";
+      for (const auto& s : steps) std::cout << "  " << s.name << ": " << s.preview() << "\n";
       return;
     }
     run(plan, *o, "experiment");

@@ -33,10 +33,11 @@ geomloss_add_library(experiments STATIC
     src/scene_difficulty.cpp
     src/weighting_check.cpp
     src/run_length.cpp
+    src/experiment_steps.cpp
     src/experiment.cpp
     ${GEOMLOSS_PLANS_HEADER}
-  PUBLIC geomloss::datasets geomloss::evaluation geomloss::localizer nlohmann_json::nlohmann_json
-  PRIVATE geomloss::util geomloss::train_settings fmt::fmt
+  PUBLIC geomloss::datasets geomloss::evaluation geomloss::localizer geomloss::train_settings nlohmann_json::nlohmann_json
+  PRIVATE geomloss::util fmt::fmt
   PRIVATE_INCLUDES ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
 if(GEOMLOSS_WITH_TORCH)

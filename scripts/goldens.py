@@ -8,6 +8,9 @@ code without changing behaviour can show it: every command's --help text, and ev
                                              write the masked manifest (one line per file:
                                              sha256 of the masked content, path)
   goldens.py mask DEMO_DIR MANIFEST          the manifest of an existing demo directory
+  goldens.py steps BUILD_DIR OUT_DIR         write each shipped plan's `experiment --show-plan`
+                                             (schedules and every step's command line, the
+                                             experiment cache's keys) into OUT_DIR
 
 Checkpoints (*.pt) are listed without a hash: LibTorch's archive keys optimiser state by
 memory address, so two identical runs write different bytes; the evaluations made from them
@@ -126,6 +129,20 @@ def write_help(build_dir, out_dir):
                 f.write(text)
 
 
+SHIPPED_PLANS = ["demo", "demo-quick", "demo-extended", "paper-table2", "reprojection-study"]
+
+
+def write_steps(build_dir, out_dir):
+    os.makedirs(out_dir, exist_ok=True)
+    exe = os.path.abspath(os.path.join(build_dir, "apps", "geomloss"))
+    for plan in SHIPPED_PLANS:
+        # From / so that a plan's relative dataset folder (paper-table2's) reads the same anywhere.
+        r = subprocess.run([exe, "experiment", "--plan", plan, "--out", "/EXP", "--show-plan"],
+                           capture_output=True, text=True, check=True, cwd="/")
+        with open(os.path.join(out_dir, plan + ".txt"), "w") as f:
+            f.write(r.stdout)
+
+
 def main(argv):
     if len(argv) >= 3 and argv[0] == "help":
         write_help(argv[1], argv[2])
@@ -134,6 +151,8 @@ def main(argv):
         subprocess.run([os.path.join(build, "apps", "geomloss"), "demo", "--quick", "--out", demo],
                        check=True)
         open(out, "w").write(manifest(demo, roots_for(demo, build)))
+    elif len(argv) >= 3 and argv[0] == "steps":
+        write_steps(argv[1], argv[2])
     elif len(argv) >= 3 and argv[0] == "mask":
         open(argv[2], "w").write(manifest(argv[1], roots_for(argv[1])))
     else:

@@ -16,6 +16,7 @@
 #include "geomloss/evaluation/results.h"
 #include "geomloss/evaluation/tables_report.h"
 #include "geomloss/experiments/aggregate.h"
+#include "geomloss/experiments/experiment_steps.h"
 #include "geomloss/experiments/run_length.h"
 #include "geomloss/experiments/scene_difficulty.h"
 #include "geomloss/experiments/step_runner.h"
@@ -28,41 +29,6 @@ namespace fs = std::filesystem;
 namespace ev = geomloss::evaluation;
 
 namespace {
-
-std::string seed_folder(std::uint64_t seed) { return "seed-" + std::to_string(seed); }
-
-std::vector<std::string> train_args(const TrainOptions& options) {
-  std::vector<std::string> args;
-  for (const auto& [name, value] : options) {
-    args.push_back("--" + name);
-    if (!value.empty()) args.push_back(value);
-  }
-  return args;
-}
-
-// `name` set to `value`: in its place when present (the command line's order is the cache key).
-void set_option(TrainOptions& options, const std::string& name, const std::string& value) {
-  const auto it = std::find_if(options.begin(), options.end(), [&](const auto& kv) { return kv.first == name; });
-  if (it != options.end()) it->second = value;
-  else options.emplace_back(name, value);
-}
-
-// Where every step of the plan writes.
-struct Layout {
-  fs::path root;
-  fs::path data(const std::string& dataset) const { return root / "data" / dataset; }
-  fs::path pretraining(const std::string& name) const { return root / "pretraining" / name; }
-  fs::path run(const std::string& dataset, std::uint64_t seed, const std::string& method) const {
-    return root / "runs" / dataset / seed_folder(seed) / method;
-  }
-  fs::path eval(const std::string& dataset, const PlanMethod& m, std::uint64_t seed) const {
-    return m.uses_seed() ? root / "evals" / dataset / seed_folder(seed) / m.name : root / "evals" / dataset / m.name;
-  }
-  // A trained method's evaluation on its training images (Plan::splits "train").
-  fs::path train_eval(const std::string& dataset, const PlanMethod& m, std::uint64_t seed) const {
-    return root / "evals-train" / dataset / seed_folder(seed) / m.name;
-  }
-};
 
 // The evaluations of one method on one dataset: one per seed, or one.
 using MethodEvals = std::vector<SeedEvaluation>;
@@ -106,133 +72,34 @@ std::string relative_to_root(std::string command, const fs::path& root) {
 
 ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
   const auto start = std::chrono::steady_clock::now();
-  const Layout at{fs::absolute(o.out).lexically_normal()};
+  const ExperimentLayout at{fs::absolute(o.out).lexically_normal()};
   fs::create_directories(at.root);
   StepRunner steps(o.geomloss, o.force);
-  const std::string threads = std::to_string(o.threads);
+  const std::vector<ExperimentStep> planned = experiment_steps(plan, at, o.threads);
+  steps.expect_steps(planned.size());
+  // args() when the step runs: a control's length is read from a run that finished before it.
+  for (const ExperimentStep& s : planned) steps.run(s.name, s.args(), s.out, s.done, s.kind);
 
-  // The number of steps, for the progress counters.
-  std::size_t total = 0;
-  for (const PlanDataset& d : plan.datasets) {
-    total += d.synth ? 1 : 0;
-    for (const PlanMethod& m : plan.methods) total += m.uses_seed() ? (1 + plan.splits.size()) * plan.seeds.size() : 1;
-  }
-  for (const PlanPretraining& p : plan.pretraining) total += p.datasets.size() + 1;
-  if (plan.figure2) total += 2 * plan.figure2->betas.size();
-  steps.expect_steps(total);
-
-  // 1. Datasets.
-  std::map<std::string, fs::path> data;
-  for (const PlanDataset& d : plan.datasets) {
-    if (d.dir) {
-      data[d.name] = fs::absolute(*d.dir).lexically_normal();
-      continue;
-    }
-    const fs::path dir = at.data(d.name);
-    std::vector<std::string> args = {"synth"};
-    args.insert(args.end(), d.synth->args.begin(), d.synth->args.end());
-    args.insert(args.end(), {"--out", dir.string(), "--preview", "--overwrite", "--threads", threads, "--quiet"});
-    steps.run(d.name + ": synthesise", args, dir, dir / "metadata.json");
-    data[d.name] = dir;
-  }
-
-  // 2. Pretrained backbones.
-  std::map<std::string, fs::path> weights;
-  for (const PlanPretraining& p : plan.pretraining) {
-    std::vector<std::string> args = {"pretrain"};
-    for (std::size_t k = 0; k < p.datasets.size(); ++k) {
-      const fs::path dir = at.pretraining(p.name) / ("data-" + std::to_string(k + 1));
-      std::vector<std::string> synth = {"synth"};
-      synth.insert(synth.end(), p.datasets[k].args.begin(), p.datasets[k].args.end());
-      synth.insert(synth.end(), {"--out", dir.string(), "--overwrite", "--threads", threads, "--quiet"});
-      steps.run("pretraining " + p.name + ": synthesise scene " + std::to_string(k + 1), synth, dir, dir / "metadata.json");
-      args.insert(args.end(), {"--data", dir.string()});
-    }
-    const fs::path file = at.pretraining(p.name) / "weights" / "weights.pt";
-    const std::vector<std::string> options = train_args(p.train);
-    args.insert(args.end(), options.begin(), options.end());
-    args.insert(args.end(), {"--out", file.string(), "--threads", threads, "--quiet"});
-    steps.run("pretraining " + p.name, args, file.parent_path(), file);
-    weights[p.name] = file;
-  }
-
-  // 3. Methods, seed by seed.
+  // The evaluations, read back.
   std::map<std::string, std::map<std::string, MethodEvals>> evals;  // dataset -> method -> per seed
   std::map<std::string, std::map<std::string, MethodEvals>> train_evals;  // the same on the training images
   const bool train_split = std::find(plan.splits.begin(), plan.splits.end(), "train") != plan.splits.end();
   for (const PlanDataset& d : plan.datasets) {
-    const std::string data_dir = data.at(d.name).string();
     for (const PlanMethod& m : plan.methods) {
       if (!m.uses_seed()) {
-        const fs::path eval = at.eval(d.name, m, 0);
-        std::vector<std::string> args;
-        if (m.kind == MethodKind::kMeanPose) args = {"eval", "--data", data_dir, "--mean-pose"};
-        else if (m.kind == MethodKind::kRetrieval) args = {"localize", "--retrieval", "--data", data_dir};
-        else args = {"localize", "--data", data_dir, "--threads", threads, "--quiet"};
-        args.insert(args.end(), {"--out", eval.string(), "--scene", d.name});
-        steps.run(d.name + ": " + m.name, args, eval, eval / "summary.json");
-        evals[d.name][m.name].push_back(read_seed_evaluation(eval, 0));
+        evals[d.name][m.name].push_back(read_seed_evaluation(at.eval(d.name, m, 0), 0));
         continue;
       }
       for (std::uint64_t seed : plan.seeds) {
-        const fs::path run = at.run(d.name, seed, m.name);
-        std::vector<std::string> args = {"train", "--data", data_dir, "--loss", m.loss, "--seed", std::to_string(seed)};
-        if (!m.init.empty()) args.insert(args.end(), {"--init", at.run(d.name, seed, m.init).string()});
-        if (!m.pretrained.empty()) args.insert(args.end(), {"--pretrained", weights.at(m.pretrained).string()});
-        TrainOptions own = plan.train_options(m);
-        // The equal-budget control of a run until converged: as long as that run of this seed took.
-        if (!m.iterations_of.empty()) {
-          set_option(own, "iterations", std::to_string(iterations_run(at.run(d.name, seed, m.iterations_of))));
-        }
-        const std::vector<std::string> options = train_args(own);
-        args.insert(args.end(), options.begin(), options.end());
-        args.insert(args.end(), {"--threads", threads, "--quiet", "--out", run.string()});
-        const std::string tag = fmt::format("{}: {} (seed {})", d.name, m.name, seed);
-        steps.run(tag + ": train", args, run, run / "summary.json", StepKind::kTraining);
-        const fs::path eval = at.eval(d.name, m, seed);
-        // The run evaluated on a split ("" for the test split: its command line, the cache key, has no --split).
-        const auto evaluate = [&](const std::string& step, const std::string& split, const fs::path& out) {
-          std::vector<std::string> args = {"eval", "--data", data_dir, "--run", run.string()};
-          if (!split.empty()) args.insert(args.end(), {"--split", split});
-          args.insert(args.end(), {"--out", out.string(), "--scene", d.name, "--label", m.label, "--threads", threads,
-                                   "--quiet"});
-          steps.run(tag + ": " + step, args, out, out / "summary.json");
-          return read_seed_evaluation(out, seed);
-        };
-        evals[d.name][m.name].push_back(evaluate("eval", "", eval));
-        if (train_split) {
-          train_evals[d.name][m.name].push_back(
-              evaluate("eval on the training images", "train", at.train_eval(d.name, m, seed)));
-        }
+        evals[d.name][m.name].push_back(read_seed_evaluation(at.eval(d.name, m, seed), seed));
+        if (train_split) train_evals[d.name][m.name].push_back(read_seed_evaluation(at.train_eval(d.name, m, seed), seed));
       }
     }
   }
-
-  // 4. Figure 2: one beta run per beta on one dataset, the first seed.
   std::vector<std::pair<double, ev::EvalSummary>> figure2_points;
   if (plan.figure2) {
-    const PlanFigure2& f = *plan.figure2;
-    const std::string data_dir = data.at(f.dataset).string();
-    TrainOptions options = plan.train;
-    for (const auto& [name, value] : f.train) set_option(options, name, value);
-    for (double beta : f.betas) {
-      const std::string tag = fmt::format("beta-{:g}", beta);
-      const fs::path run = at.root / "figure2" / "runs" / tag, eval = at.root / "figure2" / "evals" / tag;
-      TrainOptions with_beta = options;
-      with_beta.erase(std::remove_if(with_beta.begin(), with_beta.end(), [](const auto& kv) { return kv.first == "beta"; }),
-                      with_beta.end());
-      with_beta.emplace_back("beta", fmt::format("{:g}", beta));
-      std::vector<std::string> args = {"train", "--data", data_dir, "--loss", "beta", "--seed",
-                                       std::to_string(plan.seeds.front())};
-      const std::vector<std::string> rest = train_args(with_beta);
-      args.insert(args.end(), rest.begin(), rest.end());
-      args.insert(args.end(), {"--threads", threads, "--quiet", "--out", run.string()});
-      steps.run("figure 2: " + tag + ": train", args, run, run / "summary.json", StepKind::kTraining);
-      steps.run("figure 2: " + tag + ": eval",
-                {"eval", "--data", data_dir, "--run", run.string(), "--out", eval.string(), "--scene", f.dataset,
-                 "--threads", threads, "--quiet"},
-                eval, eval / "summary.json");
-      figure2_points.emplace_back(beta, ev::summarize(ev::read_eval_dir(eval).results));
+    for (double beta : plan.figure2->betas) {
+      figure2_points.emplace_back(beta, ev::summarize(ev::read_eval_dir(at.figure2_eval(beta)).results));
     }
   }
 
@@ -270,7 +137,7 @@ ExperimentResult run_experiment(const Plan& plan, const ExperimentOptions& o) {
     train_headline.header.push_back(ev::plain_cell(d.name));
     accuracy.header.push_back(ev::plain_cell(fmt::format("{} (< {:g} m, {:g} deg)", d.name, t.position_m, t.rotation_deg)));
     report.tables.scene_thresholds[ev::scene_key(d.name)] = t;
-    const SceneDifficulty sd = scene_difficulty(datasets::read_dataset(data.at(d.name)));
+    const SceneDifficulty sd = scene_difficulty(datasets::read_dataset(dataset_dir(d, at)));
     scenes.paragraphs.push_back(describe(sd, d.name));
     summary["datasets"][d.name] = {{"fingerprint", sd.fingerprint},
                                    {"nearest_training_camera_m", sd.median_nearest_centre_m},

@@ -74,7 +74,8 @@ class PlanReader {
     fail(field, "expected a string or a number");
   }
 
-  // The options of `geomloss COMMAND` (train, or pretrain with its own, shorter list).
+  // The options of `geomloss COMMAND` (train, or pretrain with its own, shorter list), typed and
+  // checked by train's option table.
   TrainOptions train_options(const json& object, const std::string& field, const std::string& command = "train") const {
     if (!object.is_object()) fail(field, "expected an object of `geomloss " + command + "` options");
     TrainOptions out;
@@ -90,13 +91,11 @@ class PlanReader {
           name == "seed" || name == "pretrained") {
         fail(f, "set by the experiment (per dataset, method and seed), not by the plan");
       }
-      if (trainers::is_train_flag(name)) {
-        if (!value.is_boolean()) fail(f, "a flag: expected true or false");
-        if (value.get<bool>()) out.emplace_back(name, "");
-        continue;
+      try {
+        out.set(name, value);
+      } catch (const std::invalid_argument& e) {
+        fail(f, e.what());
       }
-      if (trainers::is_train_number(name) && !value.is_number()) fail(f, "expected a number");
-      out.emplace_back(name, option_text(value, f));
     }
     return out;
   }
@@ -123,30 +122,6 @@ class PlanReader {
   std::string path_;
 };
 
-std::string option_value(const TrainOptions& options, const std::string& name) {
-  std::string value;
-  for (const auto& [k, v] : options) {
-    if (k == name) value = v;
-  }
-  return value;
-}
-
-// A train option's value in `options`, else train's own default as command-line text ("64",
-// "0.0001": the option table's, so a plan's schedules and budgets cannot drift from train).
-std::string value_or_default(const TrainOptions& options, const std::string& name) {
-  const std::string v = option_value(options, name);
-  if (!v.empty()) return v;
-  const trainers::TrainOption* o = trainers::find_train_option(name);
-  const json d = o != nullptr ? o->get(trainers::TrainSettings{}) : json();
-  if (d.is_number_float()) return fmt::format("{:g}", d.get<double>());
-  if (d.is_number()) return d.dump();
-  return d.is_string() ? d.get<std::string>() : "";
-}
-
-bool has_option(const TrainOptions& options, const std::string& name) {
-  return std::any_of(options.begin(), options.end(), [&](const auto& kv) { return kv.first == name; });
-}
-
 std::string method_label(const PlanMethod& m, const Plan& plan) {
   switch (m.kind) {
     case MethodKind::kMeanPose: return "mean training pose";
@@ -154,7 +129,7 @@ std::string method_label(const PlanMethod& m, const Plan& plan) {
     case MethodKind::kBaseline: return "SIFT + P3P baseline";
     case MethodKind::kTrain: break;
   }
-  std::string label = m.loss == "beta"    ? "beta = " + value_or_default(plan.train_options(m), "beta")
+  std::string label = m.loss == "beta"    ? "beta = " + plan.train_options(m).text("beta")
                       : m.loss == "sigma" ? "learned sigma"
                       : m.loss == "weighted-reprojection" ? "learned weighting of reprojection, position and rotation"
                                                           : "reprojection";
@@ -178,16 +153,17 @@ void check_iterations_of(const PlanReader& r, const Plan& plan, const PlanMethod
     r.fail(field, "'" + pm.iterations_of + "' starts from a different network (init or pretrained): equal iterations "
                   "would not be an equal budget");
   }
-  const std::string batch = value_or_default(plan.train_options(pm), "batch");
-  const std::string theirs = value_or_default(plan.train_options(*it), "batch");
+  const std::string batch = plan.train_options(pm).text("batch");
+  const std::string theirs = plan.train_options(*it).text("batch");
   if (batch != theirs) r.fail(field, "'" + pm.iterations_of + "' trains at batch " + theirs + ", this method at " + batch);
-  if (has_option(plan.train_options(*it), "two-step")) {
+  if (plan.train_options(*it).flag("two-step")) {
     r.fail(field, "'" + pm.iterations_of + "' trains in two stages: give a one-stage method");
   }
   // The plan's iterations are replaced by the run's count; nothing else may set a length.
-  if (has_option(pm.train, "iterations")) r.fail(f + ".train.iterations", "the length comes from 'iterations_of'");
+  if (pm.train.has("iterations")) r.fail(f + ".train.iterations", "the length comes from 'iterations_of'");
+  const TrainOptions own = plan.train_options(pm);
   for (const char* other : {"epochs", "until-converged", "two-step"}) {
-    if (has_option(plan.train_options(pm), other)) {
+    if (own.has(other) && (std::string(other) == "epochs" || own.flag(other))) {
       r.fail(f, std::string("'") + other + "' (here or in the plan's train options) cannot be combined with "
                 "'iterations_of': the length comes from that method's run");
     }
@@ -203,32 +179,17 @@ const PlanMethod& Plan::method(const std::string& name) const {
   throw std::invalid_argument("the plan has no method '" + name + "'");
 }
 
-TrainOptions Plan::train_options(const PlanMethod& m) const {
-  TrainOptions out;
-  auto put = [&](const TrainOptions& options) {
-    for (const auto& [k, v] : options) {
-      const auto it = std::find_if(out.begin(), out.end(), [&](const auto& kv) { return kv.first == k; });
-      if (it != out.end()) it->second = v;
-      else out.emplace_back(k, v);
-    }
-  };
-  put(train);
-  put(m.train);
-  return out;
-}
+TrainOptions Plan::train_options(const PlanMethod& m) const { return train.merged(m.train); }
 
 std::int64_t Plan::images_seen(const PlanMethod& m) const {
   if (m.kind != MethodKind::kTrain) return 0;
   // The same init and batch as that method (parse_plan checks): the same count.
   if (!m.iterations_of.empty()) return images_seen(method(m.iterations_of));
   const TrainOptions o = train_options(m);
-  const std::string iterations = option_value(o, "iterations");
-  const std::int64_t batch = std::stoll(value_or_default(o, "batch"));
-  if (iterations.empty()) throw std::invalid_argument("method '" + m.name + "' has no iterations");
-  std::int64_t images = std::stoll(iterations) * batch;
-  const std::string finetune = option_value(o, "finetune-iterations");
-  if (has_option(o, "two-step")) images += (finetune.empty() || finetune == "0" ? std::stoll(iterations) : std::stoll(finetune)) *
-                          batch;
+  if (!o.has("iterations")) throw std::invalid_argument("method '" + m.name + "' has no iterations");
+  const trainers::TrainSettings& s = o.settings();
+  std::int64_t images = s.iterations * s.batch;
+  if (s.two_step) images += (s.finetune_iterations == 0 ? s.iterations : s.finetune_iterations) * s.batch;
   if (!m.init.empty()) images += images_seen(method(m.init));
   return images;
 }
@@ -236,27 +197,24 @@ std::int64_t Plan::images_seen(const PlanMethod& m) const {
 std::string Plan::schedule(const PlanMethod& m) const {
   if (m.kind != MethodKind::kTrain) return m.label + ": no training";
   const TrainOptions o = train_options(m);
-  auto get = [&](const char* k) { return value_or_default(o, k); };
+  auto get = [&](const char* k) { return o.text(k); };
+  const trainers::TrainSettings& s = o.settings();
   // A run until converged, and its equal-budget control, stop before the count of images given.
-  const bool open_ended = !m.iterations_of.empty() || has_option(o, "until-converged");
+  const bool open_ended = !m.iterations_of.empty() || s.until_converged;
   const std::string length =
       !m.iterations_of.empty() ? "as many iterations as '" + m.iterations_of + "' took"
-      : has_option(o, "until-converged")
+      : s.until_converged
           ? fmt::format("until the smoothed loss stops falling by {} % in {} iterations, at most {} iterations",
-                        100 * std::stod(get("min-improvement")), get("patience"), option_value(o, "iterations"))
-          : option_value(o, "iterations") + " iterations";
+                        100 * s.min_improvement, get("patience"), get("iterations"))
+          : get("iterations") + " iterations";
   std::string own = fmt::format("{} {} x batch {} at lr {}", m.loss, length, get("batch"), get("lr"));
-  const std::string s_lr = option_value(o, "s-lr");
-  if (!s_lr.empty() && s_lr != "0") {
+  if (s.s_lr != 0) {
+    const std::string s_lr = get("s-lr");
     if (m.loss == "sigma") own += " (s_x, s_q at " + s_lr + ")";
     if (m.loss == "weighted-reprojection") own += " (s_x, s_q, s_g at " + s_lr + ")";
   }
-  const std::string lr_drop = option_value(o, "lr-drop");
-  if (!lr_drop.empty() && lr_drop != "0") {
-    own += fmt::format(", the last {:g} % at a tenth of that lr", 100 * std::stod(lr_drop));
-  }
-  const std::string jitter = option_value(o, "color-jitter");
-  if (!jitter.empty() && jitter != "0") own += ", colour jitter " + jitter;
+  if (s.lr_drop != 0) own += fmt::format(", the last {:g} % at a tenth of that lr", 100 * s.lr_drop);
+  if (s.color_jitter != 0) own += ", colour jitter " + get("color-jitter");
   if (!m.pretrained.empty()) own += ", from the weights of pretraining '" + m.pretrained + "'";
   const std::string here = fmt::format("{}, {}{} images", own, open_ended ? "at most " : "", images_seen(m));
   if (m.init.empty()) return here;
@@ -389,7 +347,7 @@ Plan parse_plan(const json& j, const std::string& path) {
       pm.iterations_of = r.optional_string(m, f, "iterations_of");
       if (!pm.iterations_of.empty()) {
         check_iterations_of(r, plan, pm, f);
-      } else if (option_value(plan.train_options(pm), "iterations").empty()) {
+      } else if (!plan.train_options(pm).has("iterations")) {
         r.fail(f, "a training needs 'iterations' (in its train options or the plan's)");
       }
     } else if (m.contains("loss") || m.contains("init") || m.contains("train") || m.contains("pretrained") ||
@@ -467,6 +425,11 @@ Plan parse_plan(const json& j, const std::string& path) {
     for (std::size_t i = 0; i < betas.size(); ++i) {
       if (!betas[i].is_number() || !(betas[i].get<double>() > 0)) {
         r.fail(PlanReader::index("figure2.betas", i), "expected a positive number");
+      }
+      try {
+        TrainOptions{}.set("beta", betas[i]);  // a value its step's command line writes exactly
+      } catch (const std::invalid_argument& e) {
+        r.fail(PlanReader::index("figure2.betas", i), e.what());
       }
       fig.betas.push_back(betas[i].get<double>());
     }

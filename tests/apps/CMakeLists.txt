@@ -56,6 +56,21 @@ if(TARGET geomloss-torch)
   set_tests_properties(apps_help_goldens PROPERTIES LABELS cli TIMEOUT 120)
 endif()
 
+# Every shipped plan's step command lines (the experiment cache's keys) against
+# tests/goldens/plan_steps.
+if(TARGET geomloss)
+  add_test(NAME apps_plan_steps_goldens
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_plan_steps_goldens.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(apps_plan_steps_goldens PROPERTIES LABELS cli TIMEOUT 60)
+endif()
+
+# Train's options through the CLI, settings.json and the plans (apps/train_options.cpp is private
+# to apps/, compiled in).
+geomloss_add_test(apps_train_options_round_trip_test
+                  SOURCES train_options_round_trip_test.cpp ${PROJECT_SOURCE_DIR}/apps/train_options.cpp
+                  LIBS geomloss::train_settings CLI11::CLI11 fmt::fmt LABELS unit)
+target_include_directories(apps_train_options_round_trip_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+
 # The commands' progress line (apps/progress.h, header-only and private to apps/).
 geomloss_add_test(apps_progress_test SOURCES progress_test.cpp LIBS geomloss::test_support fmt::fmt LABELS unit)
 target_include_directories(apps_progress_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)

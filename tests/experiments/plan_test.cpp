@@ -47,8 +47,12 @@ TEST(experiments_plan, ParsesMethodsOptionsAndSchedules) {
   EXPECT_EQ(p.datasets[0].synth->args,
             (std::vector<std::string>{"--preset", "street", "--test", "4", "--train", "20"}));
   const PlanMethod& sigma = p.method("sigma");
-  EXPECT_EQ(p.train_options(sigma),
-            (TrainOptions{{"batch", "8"}, {"iterations", "100"}, {"lr", "0.001"}, {"s-lr", "0.05"}}));
+  // The plan's options, then the method's, typed; the command line in that order.
+  const TrainOptions o = p.train_options(sigma);
+  EXPECT_EQ(o.args(), (std::vector<std::string>{"--batch", "8", "--iterations", "100", "--lr", "0.001", "--s-lr", "0.05"}));
+  EXPECT_EQ(o.settings().batch, 8);
+  EXPECT_EQ(o.settings().iterations, 100);
+  EXPECT_DOUBLE_EQ(o.settings().s_lr, 0.05);
   // Budgets: sigma 100 x 8; its fine-tunes 40 x 8 more; from scratch 140 x 8.
   EXPECT_EQ(p.images_seen(sigma), 800);
   EXPECT_EQ(p.images_seen(p.method("control")), 1120);
@@ -106,6 +110,32 @@ TEST(experiments_plan, ErrorsNameTheField) {
                 .find("methods[1].train.iterations: expected a number"),
             std::string::npos);
   EXPECT_EQ(with([](json& j) { j["methods"][1]["train"]["norm"] = "huber:0.5"; }), "") << "a word option takes a word";
+  // Typed by train's option table: what `geomloss train` itself would refuse is refused here, when
+  // the plan is read, not hours later when the step runs.
+  EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["batch"] = 0; }).find("methods[1].train.batch: expected a positive number"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["iterations"] = 12.5; })
+                .find("methods[1].train.iterations: expected an integer"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["lr_drop"] = 1.5; })
+                .find("methods[1].train.lr_drop: expected a number in [0, 0.99]"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["backbone"] = "vgg"; })
+                .find("methods[1].train.backbone: expected one of googlenet, resnet18, resnet34, compact"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["device"] = 0; }).find("methods[1].train.device: expected a string"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["rank"] = 1; })
+                .find("methods[1].train.rank: an option of one process's command line"),
+            std::string::npos);
+  // A value %g cannot write would reach the training rounded: refused.
+  EXPECT_NE(with([](json& j) { j["methods"][1]["train"]["lr"] = 0.00012345678; })
+                .find("methods[1].train.lr: 0.00012345678 has more significant digits"),
+            std::string::npos);
+  EXPECT_NE(with([](json& j) {
+              j["figure2"] = {{"dataset", "street"}, {"betas", {100, 250.1234567}}};
+            }).find("figure2.betas[1]: 250.1234567 has more significant digits"),
+            std::string::npos);
   EXPECT_NE(with([](json& j) { j["geomloss_plan"] = 2; }).find("geomloss_plan: expected 1"), std::string::npos);
   EXPECT_NE(with([](json& j) { j["methods"][2]["label"] = "learned sigma"; }).find("methods[2].label: 'learned sigma' is also the label of methods[1]"),
             std::string::npos);
@@ -118,6 +148,23 @@ TEST(experiments_plan, ComparedTrainingsNeedEqualBudgets) {
   j["comparisons"].push_back(json::array({"two-step", "sigma"}));
   const std::string e = error_of(j);
   EXPECT_NE(e.find("comparisons[3]: 'two-step' sees 1120 training images but 'sigma' sees 800"), std::string::npos) << e;
+}
+
+// A method's options over the plan's: a value replaces the plan's in its place (the command line's
+// order is the cache key), and a flag the plan sets, the method can turn off.
+TEST(experiments_plan, MethodOptionsOverThePlans) {
+  json j = minimal();
+  j["train"]["until_converged"] = true;
+  j["methods"][1]["train"]["until_converged"] = false;
+  j["methods"][1]["train"]["batch"] = 4;
+  j["comparisons"] = json::array();  // sigma's budget is no longer the others'
+  const Plan p = parse_plan(j, "plan.json");
+  EXPECT_EQ(p.train_options(p.method("sigma")).args(),
+            (std::vector<std::string>{"--batch", "4", "--iterations", "100", "--lr", "0.001", "--s-lr", "0.05"}));
+  EXPECT_EQ(p.train_options(p.method("control")).args(),
+            (std::vector<std::string>{"--batch", "8", "--iterations", "40", "--until-converged"}));
+  EXPECT_EQ(p.schedule(p.method("sigma")),
+            "sigma 100 iterations x batch 4 at lr 0.001 (s_x, s_q at 0.05), 400 images");
 }
 
 TEST(experiments_plan, SplitsToEvaluate) {

@@ -5,4 +5,6 @@ geomloss_add_library(train_settings STATIC
   SOURCES
     src/train_settings.cpp
     src/train_option_table.cpp
-  PUBLIC nlohmann_json::nlohmann_json)
+    src/given_train_options.cpp
+  PUBLIC nlohmann_json::nlohmann_json
+  PRIVATE fmt::fmt)

@@ -43,11 +43,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "geomloss/trainers/given_train_options.h"
+
 namespace geomloss::experiments {
 
-// `geomloss train` options, in the order given; values are the exact command-line text
-// (true flags carry an empty value).
-using TrainOptions = std::vector<std::pair<std::string, std::string>>;
+// `geomloss train` options, typed by train's option table, in the order given (its command line
+// is made from them: given_train_options.h).
+using TrainOptions = trainers::GivenTrainOptions;
 
 struct PlanSynth {
   std::vector<std::string> args;  // `geomloss synth` options, e.g. {"--preset", "street", ...}
