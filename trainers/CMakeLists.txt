@@ -10,6 +10,9 @@ geomloss_add_library(trainers STATIC
     src/batch_loader.cpp
     src/checkpoint.cpp
     src/run_files.cpp
+    src/run_settings.cpp
+    src/step_loss.cpp
+    src/convergence.cpp
     src/training.cpp
     src/prediction.cpp
     src/reprojection_at_poses.cpp
