@@ -10,6 +10,7 @@ geomloss_add_library(datasets STATIC
     src/dubrovnik.cpp
     src/importers.cpp
     src/image_files.cpp
+    src/image_header.cpp
     src/splits.cpp
   PUBLIC geomloss::sfm Eigen3::Eigen
   PRIVATE geomloss::util opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json fmt::fmt)

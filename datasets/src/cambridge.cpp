@@ -14,6 +14,7 @@
 
 #include <Eigen/Geometry>
 
+#include "geomloss/datasets/image_header.h"
 #include "geomloss/sfm/nvm_io.h"
 #include "geomloss/sfm/text_io.h"
 

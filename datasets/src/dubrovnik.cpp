@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "folder_metadata.h"
+#include "geomloss/datasets/image_header.h"
 #include "geomloss/sfm/bundler_io.h"
 #include "geomloss/sfm/errors.h"
 #include "geomloss/sfm/lowe_keys.h"

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "geomloss/datasets/image_header.h"
 #include "geomloss/sfm/bundler_io.h"
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/sfm/errors.h"

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "geomloss/datasets/image_header.h"
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/datasets/splits.h"

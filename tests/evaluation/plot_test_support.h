@@ -13,6 +13,7 @@
 
 #include "geomloss/evaluation/plots.h"
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/datasets/image_header.h"
 #include "geomloss/testing/scenes.h"
 
 namespace geomloss::evaluation::testing {

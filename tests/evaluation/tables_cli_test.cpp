@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "geomloss/datasets/image_header.h"
 #include "geomloss/testing/evaluations.h"
 #include "geomloss/testing/command.h"
 

@@ -17,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "geomloss/datasets/image_header.h"
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/synthetic/dataset_writer.h"
 #include "geomloss/testing/files.h"

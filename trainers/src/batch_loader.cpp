@@ -17,6 +17,7 @@
 
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/datasets/image_files.h"
+#include "geomloss/datasets/image_header.h"
 #include "geomloss/projection.h"
 #include "geomloss/trainers/image_preparation.h"
 #include "geomloss/util/hashing.h"

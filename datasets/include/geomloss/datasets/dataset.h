@@ -167,9 +167,4 @@ Dataset read_dataset(const std::filesystem::path& dir);
 // The metadata alone (DIR/metadata.json), as read_dataset checks it (without the counts).
 DatasetMetadata read_dataset_metadata(const std::filesystem::path& metadata_json);
 
-// (width, height) from the header of a PNG or JPEG file, without decoding the pixels;
-// std::nullopt when the file cannot be opened or is neither (or its header is broken).
-std::optional<std::pair<std::uint64_t, std::uint64_t>> read_image_size(
-    const std::filesystem::path& path);
-
 }  // namespace geomloss::datasets
