@@ -6,11 +6,14 @@ geomloss_add_library(synthetic STATIC
     src/contact_sheet.cpp
     src/dataset_writer.cpp
     src/materials.cpp
+    src/preset_common.cpp
     src/presets.cpp
     src/render.cpp
     src/room.cpp
+    src/room_textures.cpp
     src/scene.cpp
     src/street.cpp
+    src/street_textures.cpp
     src/types.cpp
     src/visibility.cpp
   PUBLIC geomloss::core geomloss::util geomloss::datasets Eigen3::Eigen

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -198,7 +199,10 @@ void set_pose_from_camera_to_world(const Eigen::Matrix4d& m, const std::string& 
   image->set_centre(m.topRightCorner<3, 1>());
 }
 
-ImportedScene read_seven_scenes(const fs::path& folder, const SevenScenesOptions& options) {
+namespace {
+
+// A folder that is not one, and options the import cannot work with.
+void check_folder_and_options(const fs::path& folder, const SevenScenesOptions& options) {
   if (!fs::is_directory(folder)) {
     throw FormatError(folder.string(), "not a folder (expected a 7-Scenes scene folder)");
   }
@@ -208,21 +212,21 @@ ImportedScene read_seven_scenes(const fs::path& folder, const SevenScenesOptions
     throw std::invalid_argument(
         "7-Scenes options: voxel size, strides, image size and focal lengths must be positive");
   }
-  ImportedScene out;
-  out.metadata = detail::metric_folder_metadata(SourceFormat::kSevenScenes, folder, options.images_dir);
-  DatasetMetadata& meta = out.metadata;
-  // The paper gives none for 7-Scenes; this is its authors' (Shotton et al., CVPR 2013): 5 cm, 5°.
-  meta.accuracy_threshold = AccuracyThreshold{0.05, 5};
+}
 
-  auto read_split = [&](const char* file) {
-    const fs::path p = folder / file;
-    std::ifstream in(p, std::ios::binary);
-    if (!in) throw FormatError(p.string(), "cannot open the split file (missing or unreadable)");
-    return read_seven_scenes_split(in, p.string());
-  };
-  const auto train_split = read_split("TrainSplit.txt");
-  const auto test_split = read_split("TestSplit.txt");
-  std::map<int, bool> is_test;  // sequence -> test?
+std::vector<SevenScenesSplitEntry> read_split_file(const fs::path& folder, const char* file) {
+  const fs::path p = folder / file;
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw FormatError(p.string(), "cannot open the split file (missing or unreadable)");
+  return read_seven_scenes_split(in, p.string());
+}
+
+// Sequence -> test? from TrainSplit.txt and TestSplit.txt; FormatError naming the split file
+// and line for a sequence whose folder is missing or that both splits list.
+std::map<int, bool> read_splits(const fs::path& folder) {
+  const auto train_split = read_split_file(folder, "TrainSplit.txt");
+  const auto test_split = read_split_file(folder, "TestSplit.txt");
+  std::map<int, bool> is_test;
   for (const auto& e : train_split) {
     if (!fs::is_directory(folder / sequence_folder(e.sequence))) {
       throw FormatError((folder / "TrainSplit.txt").string(), FormatError::Where::kLine, e.line,
@@ -244,153 +248,208 @@ ImportedScene read_seven_scenes(const fs::path& folder, const SevenScenesOptions
     }
     is_test[e.sequence] = true;
   }
+  return is_test;
+}
+
+// Sequence folders that neither split lists are skipped, and counted.
+void skip_unlisted_sequences(const fs::path& folder, const std::map<int, bool>& is_test, ImportedScene* out) {
   for (const auto& entry : fs::directory_iterator(folder)) {
     if (!entry.is_directory()) continue;
     const int n = parse_sequence_folder(entry.path().filename().string());
     if (n >= 0 && is_test.count(n) == 0) {
-      ++meta.skipped["sequence folder in no split"];
-      out.details.push_back(entry.path().string() + ": in neither TrainSplit.txt nor TestSplit.txt: skipped");
+      ++out->metadata.skipped["sequence folder in no split"];
+      out->details.push_back(entry.path().string() + ": in neither TrainSplit.txt nor TestSplit.txt: skipped");
     }
   }
+}
 
-  // Cameras and images.
-  Scene& scene = out.scene;
+// The camera of every frame: the pinhole the options give (7-Scenes records none).
+Camera pinhole_camera(const SevenScenesOptions& options) {
   Camera camera;
   camera.id = 1;
   camera.model = CameraModelId::kPinhole;
   camera.width = options.width;
   camera.height = options.height;
   camera.params = {options.fx, options.fy, options.cx, options.cy};
-  scene.cameras[camera.id] = camera;
+  return camera;
+}
 
-  std::vector<Frame> frames;  // in image id order
-  std::vector<std::size_t> geometry_frames;
-  std::uint64_t frames_without_depth = 0;
+// The bits of frame_files_by_stem's masks.
+constexpr int kPoseFile = 1, kColourFile = 2, kDepthFile = 4;
+
+// The frame files of a sequence folder by stem ("frame-000000"), each with the mask of those
+// it has: .pose.txt, .color.png, .depth.png.
+std::map<std::string, int> frame_files_by_stem(const fs::path& dir) {
+  std::map<std::string, int> stems;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string file = entry.path().filename().string();
+    static const std::pair<const char*, int> kSuffixes[] = {
+        {".pose.txt", kPoseFile}, {".color.png", kColourFile}, {".depth.png", kDepthFile}};
+    for (const auto& [suffix, bit] : kSuffixes) {
+      const std::string s(suffix);
+      if (file.size() > s.size() && file.compare(0, 6, "frame-") == 0 &&
+          file.compare(file.size() - s.size(), s.size(), s) == 0) {
+        stems[file.substr(0, file.size() - s.size())] |= bit;
+      }
+    }
+  }
+  return stems;
+}
+
+// The camera-to-world matrix of a frame that has a pose.txt and a colour image (`files`: its
+// mask); nothing, the frame counted as skipped in *out, for one without either or with a
+// non-finite pose.
+std::optional<Eigen::Matrix4d> read_frame_pose(const Frame& f, int files, ImportedScene* out) {
+  DatasetMetadata& meta = out->metadata;
+  if ((files & kPoseFile) == 0) {
+    ++meta.skipped["frame without pose.txt"];
+    out->details.push_back(frame_file(f, ".*").string() + ": no pose.txt: skipped");
+    return std::nullopt;
+  }
+  if ((files & kColourFile) == 0) {
+    ++meta.skipped["frame without colour image"];
+    out->details.push_back(frame_file(f, ".color.png").string() + ": missing: skipped");
+    return std::nullopt;
+  }
+  const fs::path pose_path = frame_file(f, ".pose.txt");
+  std::ifstream in(pose_path, std::ios::binary);
+  if (!in) throw FormatError(pose_path.string(), "cannot open the pose file");
+  const Eigen::Matrix4d m = read_seven_scenes_pose(in, pose_path.string());
+  if (!m.allFinite()) {
+    ++meta.skipped["frame with a non-finite pose"];
+    out->details.push_back(pose_path.string() + ": non-finite pose: skipped");
+    return std::nullopt;
+  }
+  return m;
+}
+
+// The frames labelled with a pose, in image id order, and those whose depth gives the geometry.
+struct LabelledFrames {
+  std::vector<Frame> frames;
+  std::vector<std::size_t> geometry;  // indices into frames
+  std::uint64_t without_depth = 0;
+};
+
+// An image of out->scene, with its name in its split, for every frame of the listed sequences
+// that has a pose (ids from 1 in sequence and stem order); the geometry comes from every
+// frame_stride-th training frame of a sequence that has depth.
+LabelledFrames read_frames(const fs::path& folder, const std::map<int, bool>& is_test, sfm::camera_t camera_id,
+                           const SevenScenesOptions& options, ImportedScene* out) {
+  LabelledFrames labelled;
   image_t next_id = 1;
   for (const auto& [seq, test] : is_test) {
     const fs::path dir = folder / sequence_folder(seq);
-    std::map<std::string, int> stems;  // stem -> bit mask: 1 pose, 2 colour, 4 depth
-    for (const auto& entry : fs::directory_iterator(dir)) {
-      if (!entry.is_regular_file()) continue;
-      const std::string file = entry.path().filename().string();
-      static const std::pair<const char*, int> kSuffixes[] = {
-          {".pose.txt", 1}, {".color.png", 2}, {".depth.png", 4}};
-      for (const auto& [suffix, bit] : kSuffixes) {
-        const std::string s(suffix);
-        if (file.size() > s.size() && file.compare(0, 6, "frame-") == 0 &&
-            file.compare(file.size() - s.size(), s.size(), s) == 0) {
-          stems[file.substr(0, file.size() - s.size())] |= bit;
-        }
-      }
-    }
     std::size_t index_in_sequence = 0;
-    for (const auto& [stem, mask] : stems) {
+    for (const auto& [stem, files] : frame_files_by_stem(dir)) {
       Frame f;
       f.stem = stem;
       f.dir = dir;
       f.name = sequence_folder(seq) + "/" + stem + ".color.png";
-      if ((mask & 1) == 0) {
-        ++meta.skipped["frame without pose.txt"];
-        out.details.push_back(frame_file(f, ".*").string() + ": no pose.txt: skipped");
-        continue;
-      }
-      if ((mask & 2) == 0) {
-        ++meta.skipped["frame without colour image"];
-        out.details.push_back(frame_file(f, ".color.png").string() + ": missing: skipped");
-        continue;
-      }
-      const fs::path pose_path = frame_file(f, ".pose.txt");
-      std::ifstream in(pose_path, std::ios::binary);
-      if (!in) throw FormatError(pose_path.string(), "cannot open the pose file");
-      const Eigen::Matrix4d m = read_seven_scenes_pose(in, pose_path.string());
-      if (!m.allFinite()) {
-        ++meta.skipped["frame with a non-finite pose"];
-        out.details.push_back(pose_path.string() + ": non-finite pose: skipped");
-        continue;
-      }
+      const std::optional<Eigen::Matrix4d> m = read_frame_pose(f, files, out);
+      if (!m) continue;
       Image image;
       image.id = next_id++;
       image.name = f.name;
-      image.camera_id = camera.id;
-      set_pose_from_camera_to_world(m, pose_path.string(), &image);
+      image.camera_id = camera_id;
+      set_pose_from_camera_to_world(*m, frame_file(f, ".pose.txt").string(), &image);
       f.image_id = image.id;
-      f.has_depth = (mask & 4) != 0;
-      if (!f.has_depth) ++frames_without_depth;
-      (test ? out.split.test : out.split.train).push_back(image.name);
-      scene.images[image.id] = std::move(image);
+      f.has_depth = (files & kDepthFile) != 0;
+      if (!f.has_depth) ++labelled.without_depth;
+      (test ? out->split.test : out->split.train).push_back(image.name);
+      out->scene.images[image.id] = std::move(image);
       if (!test && index_in_sequence % options.frame_stride == 0 && f.has_depth) {
-        geometry_frames.push_back(frames.size());
+        labelled.geometry.push_back(labelled.frames.size());
       }
       ++index_in_sequence;
-      frames.push_back(std::move(f));
+      labelled.frames.push_back(std::move(f));
     }
   }
+  return labelled;
+}
 
-  // Geometry: back-projected depth pooled in voxels. Frames in chunks, merged in order.
-  std::unordered_map<VoxelKey, VoxelAccum, VoxelKeyHash> voxels;
+// Every pixel_stride-th valid pixel of a frame's depth in world coordinates, with the colour of
+// its colour image when the options read colour.
+std::vector<Sample> back_project_depth(const Frame& f, const Image& image, const SevenScenesOptions& options) {
+  const cv::Mat depth = read_depth(frame_file(f, ".depth.png"), options);
+  cv::Mat colour;
+  if (options.colour) colour = read_colour(frame_file(f, ".color.png"), options);
+  const Eigen::Matrix3d r_wc = image.rotation().transpose();
+  const Eigen::Vector3d c = image.centre();
+  std::vector<Sample> s;
+  for (int v = 0; v < depth.rows; v += static_cast<int>(options.pixel_stride)) {
+    const std::uint16_t* row = depth.ptr<std::uint16_t>(v);
+    for (int u = 0; u < depth.cols; u += static_cast<int>(options.pixel_stride)) {
+      if (!depth_valid(row[u])) continue;
+      const double z = row[u] / 1000.0;
+      const Eigen::Vector3d p((u + 0.5 - options.cx) / options.fx * z,
+                              (v + 0.5 - options.cy) / options.fy * z, z);
+      Sample smp;
+      smp.g = r_wc * p + c;
+      smp.has_rgb = false;
+      if (!colour.empty()) {
+        const int cu = static_cast<int>(static_cast<long>(u) * colour.cols / depth.cols);
+        const int cv_ = static_cast<int>(static_cast<long>(v) * colour.rows / depth.rows);
+        const cv::Vec3b bgr = colour.at<cv::Vec3b>(cv_, cu);
+        smp.rgb[0] = bgr[2];
+        smp.rgb[1] = bgr[1];
+        smp.rgb[2] = bgr[0];
+        smp.has_rgb = true;
+      }
+      s.push_back(smp);
+    }
+  }
+  return s;
+}
+
+using VoxelMap = std::unordered_map<VoxelKey, VoxelAccum, VoxelKeyHash>;
+
+void add_to_voxels(const std::vector<Sample>& samples, double voxel_size, VoxelMap* voxels) {
+  for (const Sample& smp : samples) {
+    const VoxelKey key{static_cast<std::int64_t>(std::floor(smp.g.x() / voxel_size)),
+                       static_cast<std::int64_t>(std::floor(smp.g.y() / voxel_size)),
+                       static_cast<std::int64_t>(std::floor(smp.g.z() / voxel_size))};
+    VoxelAccum& a = (*voxels)[key];
+    a.sum += smp.g;
+    ++a.count;
+    if (smp.has_rgb) {
+      for (int ch = 0; ch < 3; ++ch) a.rgb_sum[ch] += smp.rgb[ch];
+      ++a.rgb_count;
+    }
+  }
+}
+
+// The geometry frames' depth, back-projected and pooled in voxels. Frames are read in parallel
+// in chunks and merged in frame order, so the sums do not depend on the thread count.
+VoxelMap pool_depth_in_voxels(const LabelledFrames& labelled, const Scene& scene, const SevenScenesOptions& options) {
+  VoxelMap voxels;
+  const std::vector<std::size_t>& geometry = labelled.geometry;
   const std::size_t chunk = 32;
-  for (std::size_t begin = 0; begin < geometry_frames.size(); begin += chunk) {
-    const std::size_t end = std::min(geometry_frames.size(), begin + chunk);
+  for (std::size_t begin = 0; begin < geometry.size(); begin += chunk) {
+    const std::size_t end = std::min(geometry.size(), begin + chunk);
     std::vector<std::vector<Sample>> samples(end - begin);
     util::parallel_for(end - begin, static_cast<int>(options.num_threads), [&](std::size_t k) {
-      const Frame& f = frames[geometry_frames[begin + k]];
-      const Image& image = scene.images.at(f.image_id);
-      const cv::Mat depth = read_depth(frame_file(f, ".depth.png"), options);
-      cv::Mat colour;
-      if (options.colour) colour = read_colour(frame_file(f, ".color.png"), options);
-      const Eigen::Matrix3d r_wc = image.rotation().transpose();
-      const Eigen::Vector3d c = image.centre();
-      std::vector<Sample>& s = samples[k];
-      for (int v = 0; v < depth.rows; v += static_cast<int>(options.pixel_stride)) {
-        const std::uint16_t* row = depth.ptr<std::uint16_t>(v);
-        for (int u = 0; u < depth.cols; u += static_cast<int>(options.pixel_stride)) {
-          if (!depth_valid(row[u])) continue;
-          const double z = row[u] / 1000.0;
-          const Eigen::Vector3d p((u + 0.5 - options.cx) / options.fx * z,
-                                  (v + 0.5 - options.cy) / options.fy * z, z);
-          Sample smp;
-          smp.g = r_wc * p + c;
-          smp.has_rgb = false;
-          if (!colour.empty()) {
-            const int cu = static_cast<int>(static_cast<long>(u) * colour.cols / depth.cols);
-            const int cv_ = static_cast<int>(static_cast<long>(v) * colour.rows / depth.rows);
-            const cv::Vec3b bgr = colour.at<cv::Vec3b>(cv_, cu);
-            smp.rgb[0] = bgr[2];
-            smp.rgb[1] = bgr[1];
-            smp.rgb[2] = bgr[0];
-            smp.has_rgb = true;
-          }
-          s.push_back(smp);
-        }
-      }
+      const Frame& f = labelled.frames[geometry[begin + k]];
+      samples[k] = back_project_depth(f, scene.images.at(f.image_id), options);
     });
-    for (const auto& frame_samples : samples) {
-      for (const Sample& smp : frame_samples) {
-        const VoxelKey key{static_cast<std::int64_t>(std::floor(smp.g.x() / options.voxel_size)),
-                           static_cast<std::int64_t>(std::floor(smp.g.y() / options.voxel_size)),
-                           static_cast<std::int64_t>(std::floor(smp.g.z() / options.voxel_size))};
-        VoxelAccum& a = voxels[key];
-        a.sum += smp.g;
-        ++a.count;
-        if (smp.has_rgb) {
-          for (int ch = 0; ch < 3; ++ch) a.rgb_sum[ch] += smp.rgb[ch];
-          ++a.rgb_count;
-        }
-      }
-    }
+    for (const auto& frame_samples : samples) add_to_voxels(frame_samples, options.voxel_size, &voxels);
   }
+  return voxels;
+}
+
+// A point at the sample mean of every voxel with at least min_samples samples, coloured with
+// their mean colour, ids 1, 2, ... in voxel order; *sparse_cells counts the voxels left out.
+std::vector<Point3D> voxel_points(const VoxelMap& voxels, std::size_t min_samples, std::uint64_t* sparse_cells) {
   std::vector<std::pair<VoxelKey, const VoxelAccum*>> cells;
   cells.reserve(voxels.size());
-  std::uint64_t sparse_cells = 0;
   for (const auto& [key, acc] : voxels) {
-    if (acc.count < options.min_voxel_samples) {
-      ++sparse_cells;
+    if (acc.count < min_samples) {
+      ++*sparse_cells;
       continue;
     }
     cells.emplace_back(key, &acc);
   }
   std::sort(cells.begin(), cells.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::vector<Eigen::Vector3d> xyz(cells.size());
   std::vector<Point3D> points(cells.size());
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const VoxelAccum& a = *cells[i].second;
@@ -403,114 +462,188 @@ ImportedScene read_seven_scenes(const fs::path& folder, const SevenScenesOptions
             (a.rgb_sum[ch] + a.rgb_count / 2) / a.rgb_count);
       }
     }
-    xyz[i] = p.xyz;
   }
-  voxels.clear();
+  return points;
+}
 
-  // Visibility of every image against its own depth map.
-  struct Obs {
-    std::size_t point;  // index into points
-    Eigen::Vector2d xy;
-  };
-  std::vector<std::vector<Obs>> observations(frames.size());
-  std::vector<std::size_t> visible_before_cap(frames.size(), 0);
+struct Observation {
+  std::size_t point;  // index into the points
+  Eigen::Vector2d xy;
+};
+
+// The points (xyz) that project inside a frame's image at the depth its depth map has there,
+// within the options' depth tolerance.
+std::vector<Observation> depth_checked_observations(const Frame& f, const Image& image,
+                                                    const std::vector<Eigen::Vector3d>& xyz,
+                                                    const SevenScenesOptions& options) {
+  const cv::Mat depth = read_depth(frame_file(f, ".depth.png"), options);
+  const Eigen::Matrix3d r = image.rotation();
+  const Eigen::Vector3d t = image.t;
+  const double w = static_cast<double>(options.width), h = static_cast<double>(options.height);
+  std::vector<Observation> obs;
+  for (std::size_t i = 0; i < xyz.size(); ++i) {
+    const Eigen::Vector3d p = r * xyz[i] + t;
+    if (!(p.z() > 0)) continue;
+    const double u = options.fx * p.x() / p.z() + options.cx;
+    const double v = options.fy * p.y() / p.z() + options.cy;
+    if (!(u >= 0 && v >= 0 && u < w && v < h)) continue;
+    const int iu = std::min(static_cast<int>(u), depth.cols - 1);
+    const int iv = std::min(static_cast<int>(v), depth.rows - 1);
+    const std::uint16_t d = depth.at<std::uint16_t>(iv, iu);
+    if (!depth_valid(d)) continue;
+    if (std::abs(p.z() - d / 1000.0) > options.depth_tolerance) continue;
+    obs.push_back({i, Eigen::Vector2d(u, v)});
+  }
+  return obs;
+}
+
+// At most `cap` of an image's observations (0: all): those of the points of lowest
+// visibility_rank, in their order.
+void cap_observations(std::size_t cap, std::uint64_t seed, image_t image_id, const std::vector<Point3D>& points,
+                      std::vector<Observation>* obs) {
+  if (cap == 0 || obs->size() <= cap) return;
+  std::vector<std::pair<std::uint64_t, std::size_t>> ranked(obs->size());
+  for (std::size_t k = 0; k < obs->size(); ++k) {
+    ranked[k] = {visibility_rank(seed, image_id, points[(*obs)[k].point].id), k};
+  }
+  std::nth_element(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(cap), ranked.end());
+  std::vector<std::size_t> keep(cap);
+  for (std::size_t k = 0; k < cap; ++k) keep[k] = ranked[k].second;
+  std::sort(keep.begin(), keep.end());
+  std::vector<Observation> kept;
+  kept.reserve(cap);
+  for (std::size_t k : keep) kept.push_back((*obs)[k]);
+  obs->swap(kept);
+}
+
+// Each frame's observations after the cap, and how many points it saw before it.
+struct FrameObservations {
+  std::vector<std::vector<Observation>> kept;
+  std::vector<std::size_t> visible_before_cap;
+
+  std::size_t capped_images() const {
+    std::size_t n = 0;
+    for (std::size_t fi = 0; fi < kept.size(); ++fi) {
+      if (visible_before_cap[fi] > kept[fi].size()) ++n;
+    }
+    return n;
+  }
+};
+
+// Visibility of every frame's image against its own depth map (none for a frame without depth).
+FrameObservations observe_points(const std::vector<Frame>& frames, const std::vector<Point3D>& points,
+                                 const Scene& scene, const SevenScenesOptions& options) {
+  std::vector<Eigen::Vector3d> xyz(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) xyz[i] = points[i].xyz;
+  FrameObservations out;
+  out.kept.resize(frames.size());
+  out.visible_before_cap.assign(frames.size(), 0);
   util::parallel_for(frames.size(), static_cast<int>(options.num_threads), [&](std::size_t fi) {
     const Frame& f = frames[fi];
     if (!f.has_depth || xyz.empty()) return;
     const Image& image = scene.images.at(f.image_id);
-    const cv::Mat depth = read_depth(frame_file(f, ".depth.png"), options);
-    const Eigen::Matrix3d r = image.rotation();
-    const Eigen::Vector3d t = image.t;
-    const double w = static_cast<double>(options.width), h = static_cast<double>(options.height);
-    std::vector<Obs>& obs = observations[fi];
-    for (std::size_t i = 0; i < xyz.size(); ++i) {
-      const Eigen::Vector3d p = r * xyz[i] + t;
-      if (!(p.z() > 0)) continue;
-      const double u = options.fx * p.x() / p.z() + options.cx;
-      const double v = options.fy * p.y() / p.z() + options.cy;
-      if (!(u >= 0 && v >= 0 && u < w && v < h)) continue;
-      const int iu = std::min(static_cast<int>(u), depth.cols - 1);
-      const int iv = std::min(static_cast<int>(v), depth.rows - 1);
-      const std::uint16_t d = depth.at<std::uint16_t>(iv, iu);
-      if (!depth_valid(d)) continue;
-      if (std::abs(p.z() - d / 1000.0) > options.depth_tolerance) continue;
-      obs.push_back({i, Eigen::Vector2d(u, v)});
-    }
-    visible_before_cap[fi] = obs.size();
-    const std::size_t cap = options.max_observations_per_image;
-    if (cap != 0 && obs.size() > cap) {
-      std::vector<std::pair<std::uint64_t, std::size_t>> ranked(obs.size());
-      for (std::size_t k = 0; k < obs.size(); ++k) {
-        ranked[k] = {visibility_rank(options.seed, image.id, points[obs[k].point].id), k};
-      }
-      std::nth_element(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(cap), ranked.end());
-      std::vector<std::size_t> keep(cap);
-      for (std::size_t k = 0; k < cap; ++k) keep[k] = ranked[k].second;
-      std::sort(keep.begin(), keep.end());
-      std::vector<Obs> kept;
-      kept.reserve(cap);
-      for (std::size_t k : keep) kept.push_back(obs[k]);
-      obs.swap(kept);
-    }
+    std::vector<Observation>& obs = out.kept[fi];
+    obs = depth_checked_observations(f, image, xyz, options);
+    out.visible_before_cap[fi] = obs.size();
+    cap_observations(options.max_observations_per_image, options.seed, image.id, points, &obs);
   });
+  return out;
+}
 
-  // Observations and tracks, images in id order, points in id order.
+// The observations into the images' points2D and the points' tracks, images in id order.
+void add_observations(const std::vector<Frame>& frames, const FrameObservations& observations,
+                      std::vector<Point3D>* points, Scene* scene) {
   for (std::size_t fi = 0; fi < frames.size(); ++fi) {
-    Image& image = scene.images.at(frames[fi].image_id);
-    for (const Obs& o : observations[fi]) {
+    Image& image = scene->images.at(frames[fi].image_id);
+    for (const Observation& o : observations.kept[fi]) {
+      Point3D& point = (*points)[o.point];
       Point2D p2;
       p2.xy = o.xy;
-      p2.point3D_id = points[o.point].id;
-      points[o.point].track.push_back({image.id, static_cast<point2D_t>(image.points2D.size())});
+      p2.point3D_id = point.id;
+      point.track.push_back({image.id, static_cast<point2D_t>(image.points2D.size())});
       image.points2D.push_back(p2);
     }
   }
+}
+
+// The points with a track into the scene, in id order; returns how many had none.
+std::uint64_t add_observed_points(std::vector<Point3D>* points, Scene* scene) {
   std::uint64_t unobserved = 0;
-  for (Point3D& p : points) {
+  for (Point3D& p : *points) {
     if (p.track.empty()) {
       ++unobserved;
       continue;
     }
     const point3D_t id = p.id;
-    scene.points3D[id] = std::move(p);
+    scene->points3D[id] = std::move(p);
   }
+  return unobserved;
+}
+
+std::string format_number(double v) {
+  std::ostringstream ss;
+  ss.precision(9);
+  ss << v;
+  return ss.str();
+}
+
+// The notes of how the import read the folder: intrinsics, labels, geometry and visibility.
+void note_import(const SevenScenesOptions& options, const LabelledFrames& labelled, std::size_t capped_images,
+                 DatasetMetadata* meta) {
+  const auto num = format_number;
+  meta->notes["intrinsics"] = "PINHOLE fx=" + num(options.fx) + " fy=" + num(options.fy) + " cx=" +
+                              num(options.cx) + " cy=" + num(options.cy) + " " +
+                              std::to_string(options.width) + "x" + std::to_string(options.height) +
+                              " (options; 7-Scenes colour and depth are not registered)";
+  meta->notes["labels"] = "pose.txt camera-to-world: q = quat(R_wc^T) with w >= 0, centre = translation";
+  meta->notes["geometry"] = "depth of every " + std::to_string(options.frame_stride) +
+                            "th training frame (" + std::to_string(labelled.geometry.size()) +
+                            " frames), pixel stride " + std::to_string(options.pixel_stride) +
+                            ", voxel " + num(options.voxel_size) + " m, sample mean per voxel, min " +
+                            std::to_string(options.min_voxel_samples) + " samples";
+  meta->notes["visibility"] = "projection inside the image with |z - depth| <= " +
+                              num(options.depth_tolerance) + " m; at most " +
+                              (options.max_observations_per_image == 0
+                                   ? std::string("all")
+                                   : std::to_string(options.max_observations_per_image)) +
+                              " observations per image (hash rank, seed " +
+                              std::to_string(options.seed) + "), " + std::to_string(capped_images) +
+                              " images capped";
+  if (labelled.without_depth != 0) {
+    meta->notes["frames_without_depth"] = std::to_string(labelled.without_depth) + " (labelled, no observations)";
+  }
+}
+
+}  // namespace
+
+ImportedScene read_seven_scenes(const fs::path& folder, const SevenScenesOptions& options) {
+  check_folder_and_options(folder, options);
+  ImportedScene out;
+  out.metadata = detail::metric_folder_metadata(SourceFormat::kSevenScenes, folder, options.images_dir);
+  DatasetMetadata& meta = out.metadata;
+  // The paper gives none for 7-Scenes; this is its authors' (Shotton et al., CVPR 2013): 5 cm, 5°.
+  meta.accuracy_threshold = AccuracyThreshold{0.05, 5};
+  const std::map<int, bool> is_test = read_splits(folder);
+  skip_unlisted_sequences(folder, is_test, &out);
+
+  Scene& scene = out.scene;
+  const Camera camera = pinhole_camera(options);
+  scene.cameras[camera.id] = camera;
+  const LabelledFrames labelled = read_frames(folder, is_test, camera.id, options, &out);
+
+  // Points from the training frames' depth, observed by every frame whose depth agrees.
+  std::uint64_t sparse_cells = 0;
+  std::vector<Point3D> points =
+      voxel_points(pool_depth_in_voxels(labelled, scene, options), options.min_voxel_samples, &sparse_cells);
+  const FrameObservations observations = observe_points(labelled.frames, points, scene, options);
+  add_observations(labelled.frames, observations, &points, &scene);
+  const std::uint64_t unobserved = add_observed_points(&points, &scene);
   if (unobserved != 0) {
     // Their observations were all capped away or failed the depth test.
     meta.skipped["voxel point observed by no image"] = unobserved;
   }
   if (sparse_cells != 0) meta.skipped["voxel with fewer samples than min_voxel_samples"] = sparse_cells;
-
-  std::size_t capped_images = 0;
-  for (std::size_t fi = 0; fi < frames.size(); ++fi) {
-    if (visible_before_cap[fi] > observations[fi].size()) ++capped_images;
-  }
-  auto num = [](double v) {
-    std::ostringstream ss;
-    ss.precision(9);
-    ss << v;
-    return ss.str();
-  };
-  meta.notes["intrinsics"] = "PINHOLE fx=" + num(options.fx) + " fy=" + num(options.fy) + " cx=" +
-                             num(options.cx) + " cy=" + num(options.cy) + " " +
-                             std::to_string(options.width) + "x" + std::to_string(options.height) +
-                             " (options; 7-Scenes colour and depth are not registered)";
-  meta.notes["labels"] = "pose.txt camera-to-world: q = quat(R_wc^T) with w >= 0, centre = translation";
-  meta.notes["geometry"] = "depth of every " + std::to_string(options.frame_stride) +
-                           "th training frame (" + std::to_string(geometry_frames.size()) +
-                           " frames), pixel stride " + std::to_string(options.pixel_stride) +
-                           ", voxel " + num(options.voxel_size) + " m, sample mean per voxel, min " +
-                           std::to_string(options.min_voxel_samples) + " samples";
-  meta.notes["visibility"] = "projection inside the image with |z - depth| <= " +
-                             num(options.depth_tolerance) + " m; at most " +
-                             (options.max_observations_per_image == 0
-                                  ? std::string("all")
-                                  : std::to_string(options.max_observations_per_image)) +
-                             " observations per image (hash rank, seed " +
-                             std::to_string(options.seed) + "), " + std::to_string(capped_images) +
-                             " images capped";
-  if (frames_without_depth != 0) {
-    meta.notes["frames_without_depth"] = std::to_string(frames_without_depth) + " (labelled, no observations)";
-  }
+  note_import(options, labelled, observations.capped_images(), &meta);
   check_consistency(scene);
   return out;
 }
