@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "torch_commands.h"
 #include "geomloss/evaluation/predictions.h"
+#include "geomloss/util/output_dirs.h"
 #include "geomloss/evaluation/results.h"
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/experiments/reference_predictors.h"
@@ -26,6 +27,8 @@ namespace ex = geomloss::experiments;
 struct EvalOptions {
   std::string data, run, out, split = "test", device = "cpu", scene;
   std::string predictions, method, label;
+  bool ignore_extra = false;
+  bool overwrite = false;
   std::string reprojection_loss_of;
   int batch = 1;
   int threads = 0;
@@ -48,32 +51,36 @@ void print_reprojection(const ev::EvalSummary& s) {
                            100 * s.points_in_view);
 }
 
-void print_errors(const ev::EvalSummary& s) {
-  std::cout << fmt::format("  median error {:.3f} m, {:.2f} deg; mean {:.3f} m, {:.2f} deg\n", s.median_position_m,
-                           s.median_rotation_deg, s.mean_position_m, s.mean_rotation_deg);
+// `unit`: datasets::length_unit of the dataset ("m", or "units" for a model without a scale).
+void print_errors(const ev::EvalSummary& s, const std::string& unit) {
+  std::cout << fmt::format("  median error {:.3f} {}, {:.2f} deg; mean {:.3f} {}, {:.2f} deg\n", s.median_position_m, unit,
+                           s.median_rotation_deg, s.mean_position_m, unit, s.mean_rotation_deg);
   print_reprojection(s);
   for (const auto& [t, fraction] : s.accuracy) {
-    std::cout << fmt::format("  within {:g} m and {:g} deg: {:.1f} %\n", t.position_m, t.rotation_deg, 100 * fraction);
+    std::cout << fmt::format("  within {:g} {} and {:g} deg: {:.1f} %\n", t.position_m, unit, t.rotation_deg, 100 * fraction);
   }
+  if (unit != "m") std::cout << ev::kUnitsNote << "\n";
 }
 
 void run_eval(const EvalOptions& o) {
+  util::prepare_output_dir(o.out, ev::kEvalDirFiles, "an evaluation", o.overwrite);  // before any work
   if (o.threads > 0) torch::set_num_threads(o.threads);
   const datasets::Dataset dataset = datasets::read_dataset(o.data);
   const std::string scene = o.scene.empty() ? datasets::dataset_name(o.data) : o.scene;
+  const std::string unit = datasets::length_unit(dataset.metadata.units);
   if (o.mean_pose) {
     const auto predictions = ex::mean_pose_predictions(dataset, o.split);
     const ev::EvalSummary s =
         ev::summarize(ev::write_eval_dir(o.out, dataset, predictions, ex::mean_pose_info(dataset, scene, o.split), 0.0));
     std::cout << fmt::format("eval: mean training pose, {} {} images of {}\n", s.count, o.split, scene);
-    std::cout << fmt::format("  median error {:.3f} m, {:.2f} deg\n", s.median_position_m, s.median_rotation_deg);
+    std::cout << fmt::format("  median error {:.3f} {}, {:.2f} deg\n", s.median_position_m, unit, s.median_rotation_deg);
     print_reprojection(s);
     std::cout << "  written: " << o.out << "/{per_image.csv,summary.json,predicted_images.txt}\n";
     return;
   }
   if (!o.predictions.empty()) {
     if (o.method.empty()) throw std::invalid_argument("eval: --predictions needs --method (the table row it belongs to)");
-    const ev::SplitPredictions given = ev::predictions_for_split(dataset, o.split, o.predictions);
+    const ev::SplitPredictions given = ev::predictions_for_split(dataset, o.split, o.predictions, o.ignore_extra);
     const std::string label = o.label.empty() ? o.method + " (" + std::filesystem::path(o.predictions).stem().string() + ")" : o.label;
     // With the dataset's fingerprint, so the tables' one-dataset-per-scene check covers imported poses too.
     const ev::EvalInfo info{o.method, label, scene, o.split, true,
@@ -85,11 +92,16 @@ void run_eval(const EvalOptions& o) {
     const double images_per_s = total_ms > 0 ? 1000.0 * given.predictions.size() / total_ms : 0.0;
     const ev::EvalSummary s = ev::summarize(ev::write_eval_dir(o.out, dataset, given.predictions, info, images_per_s));
     std::cout << fmt::format("eval: {} from {}, {} {} images of {}\n", label, o.predictions, s.count, o.split, scene);
+    if (!given.ignored.empty()) {
+      std::cout << fmt::format("  {} lines of {} name images outside the {} split and were left out (--ignore-extra; "
+                               "first: {})\n",
+                               given.ignored.size(), o.predictions, o.split, given.ignored.front());
+    }
     if (!given.missing.empty()) {
       std::cout << fmt::format("  {} images of the split have no line in {} and count as failed (first: {})\n",
                                given.missing.size(), o.predictions, given.missing.front());
     }
-    print_errors(s);
+    print_errors(s, unit);
     std::cout << "  written: " << o.out << "/{per_image.csv,summary.json,predicted_images.txt}\n";
     return;
   }
@@ -132,7 +144,7 @@ void run_eval(const EvalOptions& o) {
   const ev::EvalSummary s = ev::summarize(ev::write_eval_dir(o.out, dataset, r.predictions, r.info, r.images_per_s));
   std::cout << fmt::format("eval: {} ({}), {} {} images of {}\n", r.info.method_label,
                            r.info.converged ? r.run_status : "not converged", s.count, o.split, scene);
-  print_errors(s);
+  print_errors(s, unit);
   std::cout << loss_line;
   const std::size_t n = r.predictions.size();
   std::cout << fmt::format("  {:.2f} ms per image (batch {}, {}), {:.0f} images/s\n", n == 0 ? 0.0 : r.total_ms / n,
@@ -155,6 +167,11 @@ void add_eval_command(CLI::App& app) {
       ->check(CLI::ExistingFile)
       ->excludes(run)
       ->excludes(mean_pose);
+  mean_pose->excludes(run);  // the mean pose is not the run's: one or the other
+  cmd->add_flag("--ignore-extra", o->ignore_extra,
+                "With --predictions: leave out lines naming images outside the split (a file for a whole photo "
+                "folder), reporting how many; refused otherwise")
+      ->needs(predictions);
   cmd->add_option("--method", o->method, "With --predictions: the table row the poses belong to")
       ->check(CLI::IsMember(ev::known_methods()))
       ->needs(predictions);
@@ -162,6 +179,7 @@ void add_eval_command(CLI::App& app) {
                   "Row label for the tables (default: from the run's loss, e.g. 'beta = 500'; with --predictions: "
                   "METHOD (FILE's stem))");
   cmd->add_option("--out", o->out, "Evaluation directory to write")->required();
+  cmd->add_flag("--overwrite", o->overwrite, "Replace an evaluation already in --out (refused otherwise)");
   cmd->add_option("--split", o->split, "train or test")->check(CLI::IsMember({"train", "test"}))->capture_default_str();
   cmd->add_option("--batch", o->batch, "Images per forward pass (1: per-image latency)")
       ->check(CLI::PositiveNumber)

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -28,6 +29,8 @@ struct ImportCliOptions {
   datasets::CambridgeOptions cambridge;
   datasets::SevenScenesOptions seven;
   bool no_keys = false;
+  double scale = 0;                     // 0: not given
+  std::vector<std::string> scale_from;  // IMAGE_A IMAGE_B METRES
 
   datasets::ImportOptions import_options() const {
     datasets::ImportOptions i;
@@ -45,6 +48,22 @@ struct ImportCliOptions {
     i.dubrovnik.use_keys = !no_keys;
     i.dubrovnik.threads = seven.num_threads;
     i.threads = seven.num_threads;
+    if (scale != 0) i.scale = scale;
+    if (!scale_from.empty()) {
+      double metres = 0;
+      try {
+        std::size_t used = 0;
+        metres = std::stod(scale_from[2], &used);
+        if (used != scale_from[2].size()) metres = 0;
+      } catch (const std::exception&) {
+        metres = 0;
+      }
+      if (!(metres > 0)) {
+        throw CLI::ValidationError("--scale-from",
+                                   "'" + scale_from[2] + "' is not a positive distance in metres (IMAGE_A IMAGE_B METRES)");
+      }
+      i.scale_from = datasets::ImportOptions::ScaleFrom{scale_from[0], scale_from[1], metres};
+    }
     return i;
   }
 };
@@ -63,6 +82,10 @@ void run_import(const ImportCliOptions& o) {
                            c.cameras, c.images, c.train, c.test, c.points, c.observations);
   std::cout << fmt::format("  frame offset (mean training centre) {:.9g} {:.9g} {:.9g} ({})\n",
                            m.frame_offset.x(), m.frame_offset.y(), m.frame_offset.z(), m.units);
+  if (m.units != "metres") {
+    std::cout << "  units: unknown (the model's own scale): lengths print as 'units'; give --scale S or --scale-from "
+                 "IMAGE_A IMAGE_B METRES to make them metres\n";
+  }
   std::cout << fmt::format("  images: {}\n", m.images_dir);
   for (const auto& [key, value] : m.notes) std::cout << fmt::format("  {}: {}\n", key, value);
   if (m.accuracy_threshold) {
@@ -82,6 +105,23 @@ void run_import(const ImportCliOptions& o) {
     std::cout << fmt::format("    ... and {} more (--details N)\n", imported.details.size() - o.details);
   }
   if (c.test == 0) std::cout << "  warning: the test split is empty\n";
+  if (o.images.empty()) {
+    // Training, eval --run, predict --split and localize read the photos from images_dir.
+    const datasets::Dataset written = datasets::read_dataset(o.out);
+    std::size_t missing = 0;
+    for (const auto* split : {&written.train, &written.test}) {
+      for (sfm::image_t id : *split) missing += fs::is_regular_file(written.images_path() / written.scene.images.at(id).name) ? 0 : 1;
+    }
+    if (missing > 0) {
+      std::cout << fmt::format("  warning: {} of {} photos are not in images_dir {}: train, eval --run, predict --split "
+                               "and localize need them; import again with --images DIR (the photos' folder), which also "
+                               "checks that each decodes at its camera's size\n",
+                               missing, c.train + c.test, written.images_path().string());
+    } else {
+      std::cout << fmt::format("  note: the photos are in {} but were not decoded; --images DIR checks each one\n",
+                               written.images_path().string());
+    }
+  }
 }
 
 }  // namespace
@@ -109,6 +149,17 @@ void add_import_command(CLI::App& app) {
                                             "colmap/nvm/bundler: names sorted, every N-th from the first to test (0: none)")
                                 ->capture_default_str();
   test_list->excludes(test_every);  // two ways to give the split: one, never a silent choice
+  CLI::Option* scale = cmd->add_option("--scale", o->scale,
+                                       "Multiply every camera centre and point by S: the model's units become metres "
+                                       "(COLMAP, NVM and Bundler models have no scale of their own)")
+                           ->check(CLI::PositiveNumber);
+  CLI::Option* scale_from =
+      cmd->add_option("--scale-from", o->scale_from,
+                      "The scale that puts the camera centres of two images a known distance apart: IMAGE_A IMAGE_B "
+                      "METRES (their names in the model); the units become metres")
+          ->expected(3)
+          ->type_name("IMAGE_A IMAGE_B METRES");
+  scale->excludes(scale_from);
   cmd->add_flag("--overwrite", o->overwrite, "Replace a dataset already in --out");
   cmd->add_option("--details", o->details, "Skipped items listed in the summary")->capture_default_str();
   cmd->add_option("--nvm-origin", o->nvm_origin,

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <fmt/format.h>
@@ -10,6 +11,7 @@
 
 #include "commands.h"
 #include "model_source.h"
+#include "geomloss/datasets/dataset.h"
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/sfm/nvm_io.h"
 #include "geomloss/sfm/scene_statistics.h"
@@ -37,9 +39,31 @@ std::string extent_text(const sfm::Extent& e) {
                      s.y(), s.z());
 }
 
+// The metadata of the dataset whose model MODEL is (DIR/model), if it is one.
+std::optional<datasets::DatasetMetadata> dataset_metadata(const std::filesystem::path& model) {
+  std::filesystem::path p = model.lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // "DIR/model/"
+  const std::filesystem::path meta = p.parent_path() / "metadata.json";
+  if (p.filename() == "model" && std::filesystem::is_regular_file(meta)) return datasets::read_dataset_metadata(meta);
+  return std::nullopt;
+}
+
+std::string units_text(const datasets::DatasetMetadata& m) {
+  if (m.units != "metres") return "unknown (the model's own scale; `geomloss import --scale` or --scale-from gives metres)";
+  if (!m.scale) return "metres";
+  return m.notes.count("scale") ? "metres (" + m.notes.at("scale") + ")" : fmt::format("metres (the source x {:.9g})", *m.scale);
+}
+
 void run_inspect(const InspectOptions& options) {
-  const sfm::ModelSummary summary = sfm::summarize_model(options.source.path, options.source.open_options());
+  // A dataset directory is inspected as its model (DIR/model), with its units.
+  const std::filesystem::path given = options.source.path;
+  const std::filesystem::path model =
+      std::filesystem::is_regular_file(given / "metadata.json") && std::filesystem::is_directory(given / "model")
+          ? given / "model"
+          : given;
+  const sfm::ModelSummary summary = sfm::summarize_model(model.string(), options.source.open_options());
   const sfm::SceneStatistics& s = summary.statistics;
+  const std::optional<datasets::DatasetMetadata> dataset = dataset_metadata(model);
   if (options.json) {
     nlohmann::json j = {
         {"model", options.source.path},
@@ -59,6 +83,10 @@ void run_inspect(const InspectOptions& options) {
           {"median", s.median_visible_per_image},
           {"max", s.max_visible_per_image}}},
     };
+    if (dataset) {
+      j["units"] = dataset->units;
+      j["scale"] = dataset->scale ? nlohmann::json(*dataset->scale) : nlohmann::json();
+    }
     std::cout << j.dump(2) << "\n";
     return;
   }
@@ -76,6 +104,7 @@ void run_inspect(const InspectOptions& options) {
             << fmt::format("Visible points per image: min {} median {} max {}\n",
                            s.min_visible_per_image, s.median_visible_per_image,
                            s.max_visible_per_image);
+  if (dataset) std::cout << "Units: " << units_text(*dataset) << "\n";
 }
 
 }  // namespace

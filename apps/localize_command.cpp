@@ -13,6 +13,7 @@
 #include "geomloss/evaluation/results.h"
 #include "geomloss/experiments/reference_predictors.h"
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/util/output_dirs.h"
 #include "progress.h"
 
 namespace geomloss::apps {
@@ -38,6 +39,7 @@ struct LocalizeOptions {
   int threads = 0;
   bool quiet = false;
   bool retrieval = false;
+  bool overwrite = false;
 };
 
 // `--retrieval`: the pose of the most similar training image instead of the SIFT baseline.
@@ -52,11 +54,12 @@ void run_retrieval(const LocalizeOptions& o, const datasets::Dataset& dataset) {
       o.out, dataset, run.predictions, ex::retrieval_info(dataset, scene, o.split, run.settings), images_per_s));
   std::cout << fmt::format("geomloss localize --retrieval: {} {} images against {} training images; wrote {}\n", n,
                            o.split, dataset.train.size(), o.out);
-  std::cout << fmt::format("  median error {:.4g} m, {:.4g} deg; {:.2f} ms per image\n", s.median_position_m,
-                           s.median_rotation_deg, n ? total_ms / n : 0.0);
+  std::cout << fmt::format("  median error {:.4g} {}, {:.4g} deg; {:.2f} ms per image\n", s.median_position_m,
+                           datasets::length_unit(dataset.metadata.units), s.median_rotation_deg, n ? total_ms / n : 0.0);
 }
 
 void run_localize(const LocalizeOptions& o) {
+  util::prepare_output_dir(o.out, evaluation::kEvalDirFiles, "an evaluation", o.overwrite);  // before the map is built
   const datasets::Dataset dataset = datasets::read_dataset(o.data);
   if (o.retrieval) {
     run_retrieval(o, dataset);
@@ -96,12 +99,14 @@ void run_localize(const LocalizeOptions& o) {
       o.out, dataset, run.predictions, ex::baseline_info(dataset, scene, o.split, run.settings), images_per_s));
   std::cout << fmt::format("geomloss localize: {} {} images, {} localised, {} failed; wrote {}\n", n, o.split,
                            n - run.failed, run.failed, o.out);
-  std::cout << fmt::format("  median error {:.4g} m, {:.4g} deg; {:.1f} ms per image ({:.2f} img/s); map {:.1f} s\n",
-                           s.median_position_m, s.median_rotation_deg, run.total_ms / n, images_per_s,
+  const std::string unit = datasets::length_unit(dataset.metadata.units);
+  std::cout << fmt::format("  median error {:.4g} {}, {:.4g} deg; {:.1f} ms per image ({:.2f} img/s); map {:.1f} s\n",
+                           s.median_position_m, unit, s.median_rotation_deg, run.total_ms / n, images_per_s,
                            run.map_seconds);
   for (const auto& [t, fraction] : s.accuracy) {
-    std::cout << fmt::format("  within {} m, {} deg: {:.1f} %\n", t.position_m, t.rotation_deg, 100 * fraction);
+    std::cout << fmt::format("  within {} {}, {} deg: {:.1f} %\n", t.position_m, unit, t.rotation_deg, 100 * fraction);
   }
+  if (unit != "m") std::cout << evaluation::kUnitsNote << "\n";
 }
 
 }  // namespace
@@ -115,6 +120,7 @@ void add_localize_command(CLI::App& app) {
   cmd->add_option("--split", o->split, "Images to localise")->check(CLI::IsMember({"test", "train"}))->capture_default_str();
   cmd->add_option("--out", o->out, "Evaluation directory to write (per_image.csv, summary.json, predicted_images.txt)")
       ->required();
+  cmd->add_flag("--overwrite", o->overwrite, "Replace an evaluation already in --out (refused otherwise)");
   cmd->add_option("--map", o->map,
                   "Map descriptors: database (COLMAP database.db), keypoints (SIFT at the observations), "
                   "triangulate (SIFT matched between training images, triangulated with their poses), keys (the "
@@ -134,9 +140,14 @@ void add_localize_command(CLI::App& app) {
   cmd->add_option("--max-features", o->max_features, "SIFT features per image (strongest kept)")->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads for the map's SIFT (<= 0: all cores)")->capture_default_str();
   cmd->add_option("--scene", o->scene, "Scene name for the tables (default: the dataset folder's name)");
-  cmd->add_flag("--retrieval", o->retrieval,
-                "Image retrieval instead of the SIFT baseline: each image takes the pose of its most similar "
-                "training image (tiny-image descriptors, cosine similarity)");
+  CLI::Option* retrieval = cmd->add_flag("--retrieval", o->retrieval,
+                                         "Image retrieval instead of the SIFT baseline: each image takes the pose of "
+                                         "its most similar training image (tiny-image descriptors, cosine similarity)");
+  // The baseline's own options mean nothing to retrieval: given together, refused, never ignored.
+  for (const char* baseline : {"--map", "--database", "--max-correspondences", "--ratio", "--active-neighbours",
+                               "--no-guided", "--threshold", "--min-inliers", "--max-features"}) {
+    retrieval->excludes(cmd->get_option(baseline));
+  }
   cmd->add_flag("--quiet", o->quiet, "No progress on stderr");
   cmd->callback([o] { run_localize(*o); });
 }

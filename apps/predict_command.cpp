@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/datasets/splits.h"
 #include "geomloss/evaluation/predictions.h"
 #include "geomloss/trainers/prediction.h"
 #include "progress.h"
@@ -24,7 +25,7 @@ namespace tr = geomloss::trainers;
 namespace ev = geomloss::evaluation;
 
 struct PredictOptions {
-  std::string run, images, data, device = "cpu";
+  std::string run, images, data, split, device = "cpu";
   std::vector<std::string> out;
   int batch = 1;
   int threads = 0;
@@ -51,6 +52,22 @@ std::vector<tr::PhotoFile> list_photos(const fs::path& dir) {
   return photos;
 }
 
+// The photos of a split of the dataset, from its images_dir, named as the split names them.
+std::vector<tr::PhotoFile> split_photos(const datasets::Dataset& dataset, const std::string& split) {
+  std::vector<tr::PhotoFile> photos;
+  for (sfm::image_t id : datasets::split_ids(dataset, split)) {
+    const std::string& name = dataset.scene.images.at(id).name;
+    const fs::path file = dataset.images_path() / name;
+    if (!fs::is_regular_file(file)) {
+      throw std::invalid_argument("predict: " + file.string() + ": no such image file (the " + split + " split of " +
+                                  dataset.dir.string() + " reads its photos from images_dir " +
+                                  dataset.images_path().string() + "; import again with --images DIR)");
+    }
+    photos.push_back({name, file});
+  }
+  return photos;
+}
+
 void run_predict(const PredictOptions& o) {
   for (const std::string& out : o.out) {
     const std::string ext = fs::path(out).extension().string();
@@ -58,8 +75,11 @@ void run_predict(const PredictOptions& o) {
       throw std::invalid_argument("predict: --out " + out + ": expected a .csv (CSV) or .txt (COLMAP images.txt) file");
     }
   }
+  if (o.images.empty() == o.split.empty()) {
+    throw std::invalid_argument("predict: give --images DIR (a folder of photos) or --split train|test (the photos of "
+                                "a split of --data), one of the two");
+  }
   if (o.threads > 0) torch::set_num_threads(o.threads);
-  const auto photos = list_photos(o.images);
   tr::LoadedRun run = tr::load_run(o.run, o.device);
   const fs::path data = o.data.empty() ? run.settings.data : fs::path(o.data);
   const fs::path metadata = data / "metadata.json";
@@ -68,6 +88,7 @@ void run_predict(const PredictOptions& o) {
                                 "was trained on (its frame_offset turns the network's centred poses into the model's frame)");
   }
   const Eigen::Vector3d offset = datasets::read_dataset_metadata(metadata).frame_offset;
+  const auto photos = o.split.empty() ? list_photos(o.images) : split_photos(datasets::read_dataset(data), o.split);
 
   std::unique_ptr<ProgressLine> bar;
   tr::PredictOptions po;
@@ -92,7 +113,9 @@ void run_predict(const PredictOptions& o) {
     if (fs::path(file).extension() == ".csv") ev::write_predictions_csv(file, out);
     else ev::write_predictions_images_txt(file, out);
   }
-  std::cout << fmt::format("predict: {} photos of {} with {}\n", out.size(), o.images, run.checkpoint.string());
+  std::cout << fmt::format("predict: {} photos of {} with {}\n", out.size(),
+                           o.split.empty() ? o.images : "the " + o.split + " split of " + data.string(),
+                           run.checkpoint.string());
   for (const std::string& file : o.out) std::cout << "  written: " << file << "\n";
 }
 
@@ -102,9 +125,14 @@ void add_predict_command(CLI::App& app) {
   auto o = std::make_shared<PredictOptions>();
   CLI::App* cmd = app.add_subcommand("predict", torch_command_description("predict"));
   cmd->add_option("--run", o->run, "Run directory (its final checkpoint) or a checkpoint file")->required();
-  cmd->add_option("--images", o->images, "Folder of photos (.png, .jpg, .jpeg; sub-folders too), named by their relative path")
-      ->required()
-      ->check(CLI::ExistingDirectory);
+  CLI::Option* images =
+      cmd->add_option("--images", o->images, "Folder of photos (.png, .jpg, .jpeg; sub-folders too), named by their relative path")
+          ->check(CLI::ExistingDirectory);
+  cmd->add_option("--split", o->split,
+                  "Instead of --images: the photos of this split of --data (from its images_dir), named as the split "
+                  "names them, so `eval --predictions` scores the file as it scores a run")
+      ->check(CLI::IsMember({"train", "test"}))
+      ->excludes(images);
   cmd->add_option("--out", o->out,
                   "File to write, by its extension: .csv (image,x,y,z,qw,qx,qy,qz,inference_ms) or .txt (COLMAP "
                   "images.txt); repeatable")

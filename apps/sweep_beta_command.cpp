@@ -26,8 +26,8 @@ void run_sweep(SweepCliOptions& o, const CLI::App& cmd) {
   o.sweep.betas = experiments::parse_betas(o.betas);
   o.sweep.geomloss = step_binary();
   const experiments::BetaSweepResult r = experiments::run_beta_sweep(o.sweep);
-  std::cout << fmt::format("sweep-beta: {} runs\n  beta      median position (m)  median rotation (deg)\n",
-                           r.points.size());
+  std::cout << fmt::format("sweep-beta: {} runs\n  beta      {:>19}  median rotation (deg)\n", r.points.size(),
+                           "median position (" + r.unit + ")");
   for (const auto& [beta, s] : r.points) {
     std::cout << fmt::format("  {:<9g} {:>19.3f}  {:>21.2f}\n", beta, s.median_position_m, s.median_rotation_deg);
   }

@@ -7,6 +7,7 @@
 #include <fmt/ranges.h>
 
 #include "commands.h"
+#include "geomloss/util/output_dirs.h"
 #include "torch_commands.h"
 #include "train_options.h"
 #include "geomloss/trainers/distributed.h"
@@ -23,6 +24,7 @@ struct TrainCliOptions {
   tr::TrainSettings s;
   std::string loss = "sigma";
   bool resume = false;
+  bool overwrite = false;
   bool quiet = false;
   std::string dist_url;
   int rank = 0, world_size = 1;
@@ -84,6 +86,11 @@ void run_train(TrainCliOptions& o, const CLI::App& cmd) {
                              dist.world_size, dist.backend, dist.host, dist.port, o.s.batch);
   }
   if (o.resume) refuse_changed_settings(o.s, cmd);
+  if (o.overwrite) {
+    // One process removes the old run; ranks of a data-parallel run would race to.
+    if (dist.distributed()) throw std::invalid_argument("--overwrite: remove the run folder before a data-parallel run");
+    util::prepare_output_dir(o.s.out, tr::kRunDirEntries, "a run", true);
+  }
   std::unique_ptr<ProgressLine> progress;
   tr::TrainHooks hooks;
   hooks.message = [&](const std::string& m) { std::cerr << "train: " << m << "\n"; };
@@ -149,7 +156,10 @@ void add_train_command(CLI::App& app) {
                   "named within about 15 s by the heartbeat")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  cmd->add_flag("--resume", o->resume, "Continue the run in --out from its latest checkpoint, exactly");
+  CLI::Option* resume = cmd->add_flag("--resume", o->resume, "Continue the run in --out from its latest checkpoint, exactly");
+  cmd->add_flag("--overwrite", o->overwrite,
+                "Replace a run already in --out (its settings, log, summary and checkpoints) instead of refusing it")
+      ->excludes(resume);
   add_train_option(cmd, s, option("allow-other-dataset"));
   cmd->add_flag("--quiet", o->quiet, "No progress line");
   cmd->callback([o, cmd] {

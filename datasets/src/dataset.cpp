@@ -136,8 +136,12 @@ std::string dataset_fingerprint(const Dataset& dataset) {
     }
   }
   for (int k = 0; k < 3; ++k) number(dataset.metadata.frame_offset[k]);
+  // A scaled import is other data (its centres are scaled too); datasets without one keep their print.
+  if (dataset.metadata.scale) text += fmt::format("scale {:.17g}\n", *dataset.metadata.scale);
   return fmt::format("{:016x}", util::hash_bytes(text));
 }
+
+std::string length_unit(const std::string& units) { return units == "metres" ? "m" : "units"; }
 
 std::string dataset_name(const fs::path& dir) {
   fs::path p = dir.lexically_normal();
@@ -278,12 +282,15 @@ DatasetMetadata write_dataset(const fs::path& dir, const Scene& scene,
   if (!metadata.frame_offset.allFinite()) {
     throw std::invalid_argument("write_dataset: the mean training centre is not finite");
   }
+  if (metadata.scale && !(*metadata.scale > 0 && std::isfinite(*metadata.scale))) {
+    throw std::invalid_argument("write_dataset: the scale must be a positive finite number");
+  }
 
   const fs::path meta_path = dir / "metadata.json";
   if (!options.overwrite && (fs::exists(meta_path) || fs::exists(dir / "model"))) {
     throw std::runtime_error(dir.string() +
-                             " already holds a dataset (metadata.json or model/); choose another "
-                             "folder or overwrite");
+                             " already holds a dataset (metadata.json or model/): choose another --out, or pass "
+                             "--overwrite to replace it");
   }
   fs::create_directories(dir);
   write_colmap_model(scene, dir / "model", ColmapFormat::kBinary);
@@ -305,6 +312,7 @@ DatasetMetadata write_dataset(const fs::path& dir, const Scene& scene,
   j["frame_offset"] = {metadata.frame_offset.x(), metadata.frame_offset.y(),
                        metadata.frame_offset.z()};
   j["units"] = metadata.units;
+  if (metadata.scale) j["scale"] = *metadata.scale;
   const DatasetCounts& c = metadata.counts;
   j["counts"] = {{"cameras", c.cameras}, {"images", c.images},          {"train", c.train},
                  {"test", c.test},       {"points", c.points}, {"observations", c.observations}};
@@ -372,6 +380,12 @@ DatasetMetadata read_dataset_metadata(const fs::path& metadata_json) {
   m.units = string_at("units");
   if (m.units != "metres" && m.units != "unknown") {
     fail_key(path, text, {"units"}, "units must be \"metres\" or \"unknown\", not \"" + m.units + "\"");
+  }
+  if (const auto scale = j.find("scale"); scale != j.end()) {
+    if (!scale->is_number() || !(scale->get<double>() > 0) || !std::isfinite(scale->get<double>())) {
+      fail_key(path, text, {"scale"}, "'scale' must be a positive finite number");
+    }
+    m.scale = scale->get<double>();
   }
 
   const nlohmann::json& offset = require("frame_offset");

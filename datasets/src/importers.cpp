@@ -1,5 +1,6 @@
 #include "geomloss/datasets/importers.h"
 
+#include <cmath>
 #include <fstream>
 #include <string>
 #include <utility>
@@ -149,6 +150,31 @@ ImportedScene import_bundler(const ImportOptions& o) {
 
 }  // namespace
 
+double scale_between_cameras(const sfm::Scene& scene, const std::string& image_a, const std::string& image_b,
+                             double metres) {
+  if (!(metres > 0) || !std::isfinite(metres)) {
+    throw std::invalid_argument(fmt::format("--scale-from: the distance {:g} is not a positive number of metres", metres));
+  }
+  const auto centre = [&](const std::string& name) {
+    for (const auto& [id, image] : scene.images) {
+      if (image.name == name) return image.centre();
+    }
+    throw std::invalid_argument("--scale-from: the model has no registered image '" + name + "'");
+  };
+  const double d = (centre(image_a) - centre(image_b)).norm();
+  if (!(d > 0)) {
+    throw std::invalid_argument("--scale-from: " + image_a + " and " + image_b +
+                                " have the same camera centre: their distance gives no scale");
+  }
+  return metres / d;
+}
+
+void scale_scene(sfm::Scene& scene, double factor) {
+  if (!(factor > 0) || !std::isfinite(factor)) throw std::invalid_argument("scale_scene: expected a positive finite factor");
+  for (auto& [id, image] : scene.images) image.t *= factor;
+  for (auto& [id, point] : scene.points3D) point.xyz *= factor;
+}
+
 ImportedScene import_scene(const ImportOptions& o) {
   ImportedScene imported;
   switch (o.format) {
@@ -180,6 +206,24 @@ ImportedScene import_scene(const ImportOptions& o) {
   if (imported.split.train.empty()) {
     throw std::runtime_error(fmt::format("{}: no training images ({} images, {} test)", o.input.string(),
                                          imported.scene.images.size(), imported.split.test.size()));
+  }
+  if (o.scale && o.scale_from) throw std::invalid_argument("give --scale or --scale-from, not both");
+  if (o.scale || o.scale_from) {
+    const double factor = o.scale ? *o.scale
+                                  : scale_between_cameras(imported.scene, o.scale_from->image_a, o.scale_from->image_b,
+                                                          o.scale_from->metres);
+    if (!(factor > 0) || !std::isfinite(factor)) {
+      throw std::invalid_argument(fmt::format("--scale {:g}: expected a positive finite factor", factor));
+    }
+    scale_scene(imported.scene, factor);
+    DatasetMetadata& m = imported.metadata;
+    m.scale = factor;
+    m.notes["scale"] =
+        o.scale ? fmt::format("every centre and point x {:.9g} (--scale), from {} units", factor, m.units)
+                : fmt::format("every centre and point x {:.9g} (--scale-from): the centres of {} and {} put {:g} m apart, "
+                              "from {} units",
+                              factor, o.scale_from->image_a, o.scale_from->image_b, o.scale_from->metres, m.units);
+    m.units = "metres";
   }
   if (!o.images.empty()) {
     std::vector<std::string> names = imported.split.train;

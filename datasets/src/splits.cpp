@@ -1,5 +1,6 @@
 #include "geomloss/datasets/splits.h"
 
+#include <filesystem>
 #include <stdexcept>
 
 namespace geomloss::datasets {
@@ -17,6 +18,23 @@ const std::vector<sfm::image_t>& split_ids(const Dataset& dataset, const std::st
         "(the test images' names), or synthesise it with --" + split + " N");
   }
   return ids;
+}
+
+void require_split_photos(const Dataset& dataset, const std::string& split) {
+  const std::vector<sfm::image_t>& ids = split_ids(dataset, split);
+  const std::filesystem::path images = dataset.images_path();
+  std::size_t missing = 0;
+  std::filesystem::path first;
+  for (sfm::image_t id : ids) {
+    const std::filesystem::path file = images / dataset.scene.images.at(id).name;
+    if (std::filesystem::is_regular_file(file)) continue;
+    if (missing++ == 0) first = file;
+  }
+  if (missing == 0) return;
+  throw std::invalid_argument(first.string() + ": no such image file (" + std::to_string(missing) + " of " +
+                              std::to_string(ids.size()) + " photos of the " + split + " split of " +
+                              dataset.dir.string() + " are not in its images_dir " + images.string() +
+                              ": import it again with --images DIR, the folder of its photos)");
 }
 
 }  // namespace geomloss::datasets

@@ -308,6 +308,7 @@ nlohmann::json EvalInfo::to_json() const {
   nlohmann::json j = {{"method", method}, {"method_label", method_label}, {"scene", scene},
                       {"split", split},   {"converged", converged},       {"settings", settings}};
   if (!dataset_fingerprint.empty()) j["dataset_fingerprint"] = dataset_fingerprint;
+  if (!units.empty()) j["units"] = units;
   return j;
 }
 
@@ -324,6 +325,12 @@ EvalInfo EvalInfo::from_json(const nlohmann::json& summary, const std::string& p
   if (const auto f = summary.find("dataset_fingerprint"); f != summary.end()) {
     if (!f->is_string()) throw sfm::FormatError(path, "key 'dataset_fingerprint' must be a string");
     info.dataset_fingerprint = f->get<std::string>();
+  }
+  if (const auto u = summary.find("units"); u != summary.end()) {
+    if (!u->is_string() || (*u != "metres" && *u != "unknown")) {
+      throw sfm::FormatError(path, "key 'units' must be \"metres\" or \"unknown\"");
+    }
+    info.units = u->get<std::string>();
   }
   return info;
 }
@@ -381,6 +388,7 @@ std::vector<PoseResult> write_eval_dir(const fs::path& eval_dir, const datasets:
   }
   EvalInfo recorded = info;
   recorded.dataset_fingerprint = fingerprint;
+  recorded.units = dataset.metadata.units;
   const nlohmann::json info_json = recorded.to_json();
   const std::string problem = detail::info_problem(info_json);
   if (!problem.empty()) throw std::invalid_argument("write_eval_dir: " + problem);

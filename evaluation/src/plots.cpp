@@ -75,7 +75,7 @@ PlotFiles plot_error_cdf(const std::vector<ErrorSeries>& series, const std::stri
 
 PlotFiles plot_beta_sweep(const std::vector<std::pair<double, EvalSummary>>& runs,
                           const std::string& title, const std::filesystem::path& stem,
-                          const PlotOptions& options) {
+                          const PlotOptions& options, const std::string& unit) {
   std::vector<std::pair<double, EvalSummary>> sorted = runs;
   std::sort(sorted.begin(), sorted.end(),
             [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -91,7 +91,7 @@ PlotFiles plot_beta_sweep(const std::vector<std::pair<double, EvalSummary>>& run
   std::string body = data_block("position", position) + data_block("rotation", rotation);
   body += "set title " + gnuplot_quote(title) + "\n";
   body += "set logscale x\nset xlabel 'beta'\n";
-  body += "set ylabel 'median position error (m)'\nset y2label 'median rotation error (deg)'\n";
+  body += "set ylabel " + gnuplot_quote("median position error (" + unit + ")") + "\nset y2label 'median rotation error (deg)'\n";
   body += "set ytics nomirror\nset y2tics\nset yrange [0:*]\nset y2range [0:*]\nset grid\n";
   body += "set offsets 0, 0, graph 0.08, 0\nset key below\n";  // headroom over the top point
   // Pad the x range by a factor so the end points are not on the frame (log axis).
@@ -103,7 +103,7 @@ PlotFiles plot_beta_sweep(const std::vector<std::pair<double, EvalSummary>>& run
   std::string plot = "plot ";
   if (!position.empty()) {
     plot += "$position using 1:2 with linespoints pt 7 " + line_style(0) +
-            " axes x1y1 title 'median position error (m)'";
+            " axes x1y1 title " + gnuplot_quote("median position error (" + unit + ")");
   }
   if (!rotation.empty()) {
     plot += std::string(position.empty() ? "" : ", ") + "$rotation using 1:2 with linespoints pt 5 " +

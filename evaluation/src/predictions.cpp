@@ -142,7 +142,7 @@ void write_predictions_images_txt(const fs::path& file, const std::vector<Predic
 }
 
 SplitPredictions predictions_for_split(const datasets::Dataset& dataset, const std::string& split,
-                                       const fs::path& file) {
+                                       const fs::path& file, bool ignore_extra) {
   const std::vector<sfm::image_t>& ids = datasets::split_ids(dataset, split);
   std::unordered_map<std::string, std::size_t> slot;  // name -> position in the split
   for (std::size_t i = 0; i < ids.size(); ++i) slot.emplace(dataset.scene.images.at(ids[i]).name, i);
@@ -150,16 +150,20 @@ SplitPredictions predictions_for_split(const datasets::Dataset& dataset, const s
   std::vector<std::uint64_t> lines;
   const std::vector<Prediction> read = read_predictions(file, &lines);
   std::vector<const Prediction*> given(ids.size(), nullptr);
+  SplitPredictions out;
   for (std::size_t i = 0; i < read.size(); ++i) {
     const auto it = slot.find(read[i].image);
     if (it == slot.end()) {
+      if (ignore_extra) {
+        out.ignored.push_back(read[i].image);
+        continue;
+      }
       throw sfm::FormatError(file.string(), sfm::FormatError::Where::kLine, lines[i],
                              "image '" + read[i].image + "' is not in the " + split + " split of " +
-                                 dataset.dir.string());
+                                 dataset.dir.string() + " (--ignore-extra leaves out the images outside it)");
     }
     given[it->second] = &read[i];
   }
-  SplitPredictions out;
   for (std::size_t i = 0; i < ids.size(); ++i) {
     if (given[i]) {
       out.predictions.push_back(*given[i]);

@@ -24,11 +24,12 @@ std::string beta_text(double beta) { return fmt::format("{:g}", beta); }
 std::string degrees_md(const std::string& v) { return v + "°"; }
 std::string degrees_latex(const std::string& v) { return v + "$^\\circ$"; }
 
-std::string threshold_text(const Threshold& t) {
-  return fmt::format("{:g} m, {:g}°", t.position_m, t.rotation_deg);
+// `unit`: EvalInfo::length_unit of the scene's runs ("m", or "units" for a model without a scale).
+std::string threshold_text(const Threshold& t, const std::string& unit = "m") {
+  return fmt::format("{:g} {}, {:g}°", t.position_m, unit, t.rotation_deg);
 }
-std::string threshold_latex(const Threshold& t) {
-  return fmt::format("{:g}m, {:g}$^\\circ$", t.position_m, t.rotation_deg);
+std::string threshold_latex(const Threshold& t, const std::string& unit = "m") {
+  return fmt::format("{:g}{}, {:g}$^\\circ$", t.position_m, unit == "m" ? "m" : " " + unit, t.rotation_deg);
 }
 std::string percent(double fraction) { return fmt::format("{:.1f}%", 100 * fraction); }
 
@@ -166,10 +167,12 @@ std::string paper_note(const PaperResults& paper, const std::string& tables) {
          "; \"--\" where the paper gives none.";
 }
 
-// "x m, q°" for the scenes table; "inf" for infinite medians.
-TableCell pose_cell(double x, double q) {
+// "x m, q°" for the scenes table ("x units, q°" for a dataset without a scale); "inf" for
+// infinite medians.
+TableCell pose_cell(double x, double q, const std::string& unit = "m") {
   const std::string xs = format_fixed2(x), qs = format_fixed2(q);
-  return cell(xs + " m, " + degrees_md(qs), xs + "m, " + degrees_latex(qs), {g9(x), g9(q)});
+  return cell(xs + " " + unit + ", " + degrees_md(qs), xs + (unit == "m" ? "m" : " " + unit) + ", " + degrees_latex(qs),
+              {g9(x), g9(q)});
 }
 
 // The run shown for a scene and method: the converged one with the smallest median position
@@ -252,19 +255,23 @@ std::vector<Table> loss_function_tables(const std::vector<TableRun>& runs,
     const Threshold t = scene_threshold(scene, runs, paper, options);
     Table table;
     table.title = "Loss functions: " + scene;
-    const std::string acc = "accuracy (< " + threshold_text(t) + ")";
-    const std::string acc_latex = "accuracy ($<$ " + threshold_latex(t) + ")";
+    // The measured columns in the scene's units; the paper's are metres.
+    const std::string unit = rows.front()->info.length_unit();
+    const std::string acc = "accuracy (< " + threshold_text(t, unit) + ")";
+    const std::string acc_latex = "accuracy ($<$ " + threshold_latex(t, unit) + ")";
+    const std::string paper_acc = "accuracy (< " + threshold_text(t) + ")";
+    const std::string paper_acc_latex = "accuracy ($<$ " + threshold_latex(t) + ")";
     const std::string acc_csv = fmt::format("accuracy_{:g}m_{:g}deg", t.position_m, t.rotation_deg);
     const std::string paper_md = ", reported in the paper";
     table.header = {
         cell("loss", "loss", {"loss"}),
-        cell("median x (m)", "median $x$ (m)", {"median_position_m"}),
+        cell("median x (" + unit + ")", "median $x$ (" + unit + ")", {"median_position_m"}),
         cell("median q (°)", "median $q$ ($^\\circ$)", {"median_rotation_deg"}),
         cell(acc, acc_latex, {acc_csv}),
         cell("median x (m)" + paper_md, "median $x$ (m)" + paper_md, {"paper_median_position_m"}),
         cell("median q (°)" + paper_md, "median $q$ ($^\\circ$)" + paper_md,
              {"paper_median_rotation_deg"}),
-        cell(acc + paper_md, acc_latex + paper_md, {"paper_" + acc_csv}),
+        cell(paper_acc + paper_md, paper_acc_latex + paper_md, {"paper_" + acc_csv}),
     };
     for (const TableRun* r : rows) {
       const RowLabel label = loss_row_label(*r);
@@ -381,7 +388,7 @@ Table scenes_table(const std::vector<TableRun>& runs, const PaperResults& paper,
       } else if (best == nullptr) {
         row.push_back(not_converged_cell(1, 2));
       } else {
-        row.push_back(pose_cell(best->summary.median_position_m, best->summary.median_rotation_deg));
+        row.push_back(pose_cell(best->summary.median_position_m, best->summary.median_rotation_deg, best->info.length_unit()));
         if (candidates.size() > 1) {
           // The method's id, not its title: notes go into LaTeX as text, where a Greek
           // letter would need extra packages.

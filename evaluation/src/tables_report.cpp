@@ -172,8 +172,10 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
   SlugSet plot_slugs;
   for (const std::string& scene : scenes) {
     std::vector<ErrorSeries> position, rotation, reprojection;
+    std::string unit = "m";  // one dataset per scene (checked above): its runs share its units
     for (const TableRun& r : runs) {
       if (r.info.scene != scene) continue;
+      unit = r.info.length_unit();
       ErrorSeries p{r.info.method_label + (r.info.converged ? "" : " (did not converge)"), {}};
       ErrorSeries q = p, px = p;
       for (const PoseResult& pr : r.results) {
@@ -186,7 +188,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
       if (!px.errors.empty()) reprojection.push_back(std::move(px));
     }
     const std::string slug = plot_slugs.make(scene);
-    const PlotFiles pf = plot_error_cdf(position, "position error (m)",
+    const PlotFiles pf = plot_error_cdf(position, "position error (" + unit + ")",
                                         scene + ": cumulative distribution of position errors",
                                         report_dir / "plots" / ("cdf_position_" + slug),
                                         options.plots);
@@ -229,7 +231,7 @@ TablesReportResult write_tables_report(const std::vector<fs::path>& eval_dirs,
     }
     if (std::any_of(r.results.begin(), r.results.end(), [](const PoseResult& p) { return p.localized; })) {
       const PlotFiles f = plot_error_directions(r.results, run_caption(r) + ": errors in the label camera's axes",
-                                                units_of(dataset_dir), report_dir / "plots" / ("directions_" + slug),
+                                                r.info.units.empty() ? units_of(dataset_dir) : r.info.length_unit(), report_dir / "plots" / ("directions_" + slug),
                                                 options.plots);
       add_plot(f, result);
       report.figures.push_back({run_caption(r) + ": sideways error against yaw, vertical against pitch", f});

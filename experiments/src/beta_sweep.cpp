@@ -72,9 +72,11 @@ BetaSweepResult run_beta_sweep(const BetaSweepOptions& o) {
     evaluate.insert(evaluate.end(), eval_args.begin(), eval_args.end());
     evaluate.push_back("--quiet");
     steps.run("eval " + tag, evaluate, eval, eval / "summary.json");
-    result.points.emplace_back(beta, ev::summarize(ev::read_eval_dir(eval).results));
+    const ev::EvalRecord e = ev::read_eval_dir(eval);
+    result.unit = e.info.length_unit();  // the dataset's, as its evaluations record it
+    result.points.emplace_back(beta, ev::summarize(e.results));
   }
-  result.plot = ev::plot_beta_sweep(result.points, "median error against beta", root / "beta_sweep");
+  result.plot = ev::plot_beta_sweep(result.points, "median error against beta", root / "beta_sweep", {}, result.unit);
   return result;
 }
 

@@ -33,15 +33,16 @@ namespace {
 // The evaluations of one method on one dataset: one per seed, or one.
 using MethodEvals = std::vector<SeedEvaluation>;
 
-// "x m, q deg, r px (ranges)": the reprojection error third, "n/a" where no image observes a point.
-std::string cell(const MethodAggregate& a) {
+// "x m, q deg, r px (ranges)": the reprojection error third, "n/a" where no image observes a point;
+// `u` the dataset's length unit ("units" without a scale).
+std::string cell(const MethodAggregate& a, const std::string& u) {
   const bool px = !std::isnan(a.reprojection_px.median);
   const std::string reprojection = px ? fmt::format(", {:.3g} px", a.reprojection_px.median) : ", n/a px";
   if (a.seeds == 1) {
-    return fmt::format("{:.3g} m, {:.3g} deg{}", a.position_m.median, a.rotation_deg.median, reprojection);
+    return fmt::format("{:.3g} {}, {:.3g} deg{}", a.position_m.median, u, a.rotation_deg.median, reprojection);
   }
-  return fmt::format("{:.3g} m, {:.3g} deg{} ({:.3g}-{:.3g} m, {:.3g}-{:.3g} deg{})", a.position_m.median,
-                     a.rotation_deg.median, reprojection, a.position_m.min, a.position_m.max, a.rotation_deg.min,
+  return fmt::format("{:.3g} {}, {:.3g} deg{} ({:.3g}-{:.3g} {}, {:.3g}-{:.3g} deg{})", a.position_m.median, u,
+                     a.rotation_deg.median, reprojection, a.position_m.min, a.position_m.max, u, a.rotation_deg.min,
                      a.rotation_deg.max,
                      px ? fmt::format(", {:.3g}-{:.3g} px", a.reprojection_px.min, a.reprojection_px.max) : "");
 }
@@ -78,6 +79,7 @@ struct ExperimentReport {
   std::map<std::string, std::map<std::string, MethodEvals>> train_evals;  // the same on the training images
   std::vector<std::pair<double, ev::EvalSummary>> figure2_points;
   std::map<std::string, ev::Threshold> thresholds;
+  std::map<std::string, std::string> unit;  // dataset -> its length unit
 
   ExperimentResult result;
   ev::TablesReportOptions report;
@@ -131,9 +133,11 @@ struct ExperimentReport {
       thresholds[d.name] = t;
       headline.header.push_back(ev::plain_cell(d.name));
       train_headline.header.push_back(ev::plain_cell(d.name));
-      accuracy.header.push_back(ev::plain_cell(fmt::format("{} (< {:g} m, {:g} deg)", d.name, t.position_m, t.rotation_deg)));
-      report.tables.scene_thresholds[ev::scene_key(d.name)] = t;
       const SceneDifficulty sd = scene_difficulty(datasets::read_dataset(dataset_dir(d, at)));
+      unit[d.name] = sd.unit;
+      accuracy.header.push_back(
+          ev::plain_cell(fmt::format("{} (< {:g} {}, {:g} deg)", d.name, t.position_m, sd.unit, t.rotation_deg)));
+      report.tables.scene_thresholds[ev::scene_key(d.name)] = t;
       scenes.paragraphs.push_back(describe(sd, d.name));
       summary["datasets"][d.name] = {{"fingerprint", sd.fingerprint},
                                      {"nearest_training_camera_m", sd.median_nearest_centre_m},
@@ -147,7 +151,7 @@ struct ExperimentReport {
       for (const PlanDataset& d : plan.datasets) {
         const MethodEvals& e = evals.at(d.name).at(m.name);
         const MethodAggregate a = aggregate(e, thresholds.at(d.name));
-        row.push_back(ev::plain_cell(cell(a)));
+        row.push_back(ev::plain_cell(cell(a, unit.at(d.name))));
         acc_row.push_back(ev::plain_cell(percent_cell(a)));
         nlohmann::json per_seed = nlohmann::json::array();
         for (const SeedEvaluation& s : e) {
@@ -172,7 +176,7 @@ struct ExperimentReport {
         std::vector<ev::TableCell> train_row = {ev::plain_cell(m.label)};
         for (const PlanDataset& d : plan.datasets) {
           const MethodAggregate a = aggregate(train_evals.at(d.name).at(m.name), thresholds.at(d.name));
-          train_row.push_back(ev::plain_cell(cell(a)));
+          train_row.push_back(ev::plain_cell(cell(a, unit.at(d.name))));
           summary["datasets"][d.name]["methods"][m.name]["train_split"] = {
               {"median_position_m", a.position_m.median},
               {"median_rotation_deg", a.rotation_deg.median},
@@ -294,7 +298,7 @@ struct ExperimentReport {
         const std::string caption = fmt::format(
             "{}: median test errors against the iterations trained (each point the median over seeds)", d.name);
         report.key_figures.push_back(
-            {caption, ev::plot_errors_against_length(curves, caption, "m", at.root / "plots" / ("against_iterations_" + d.name))});
+            {caption, ev::plot_errors_against_length(curves, caption, unit.at(d.name), at.root / "plots" / ("against_iterations_" + d.name))});
       }
       summary["against_iterations"] = lengths;
     }
@@ -323,7 +327,7 @@ struct ExperimentReport {
     if (plan.figure2 && !figure2_points.empty()) {
       const ev::PlotFiles f2 = ev::plot_beta_sweep(
           figure2_points, fmt::format("{}: median error against beta (paper Figure 2)", plan.figure2->dataset),
-          at.root / "plots" / "figure2_beta_sweep");
+          at.root / "plots" / "figure2_beta_sweep", {}, unit.at(plan.figure2->dataset));
       report.key_figures.push_back({fmt::format("{}: median error against beta (paper Figure 2), seed {}",
                                                 plan.figure2->dataset, plan.seeds.front()),
                                     f2});

@@ -52,6 +52,8 @@ RetrievalRun run_retrieval(const datasets::Dataset& dataset, const std::string& 
                            const localizer::RetrievalOptions& options) {
   // Before the index is built: an empty split is an error, not a minute of work first.
   const std::vector<sfm::image_t>& queries = datasets::split_ids(dataset, split);
+  datasets::require_split_photos(dataset, "train");
+  datasets::require_split_photos(dataset, split);
   const std::filesystem::path images = dataset.images_path();
   auto gray = [&](sfm::image_t id) {
     const sfm::Image& image = dataset.scene.images.at(id);
@@ -157,6 +159,10 @@ BaselineRun run_baseline(const datasets::Dataset& dataset, const std::string& sp
                          const BaselineOptions& o, const BaselineHooks& hooks) {
   const std::vector<sfm::image_t>& ids = datasets::split_ids(dataset, split);
   const MapSource source = resolve_map_source(o, dataset, split);
+  // Key files stand in for the photos; a map from keypoints or triangulated matches reads the
+  // training photos, every other map the queries'.
+  if (source != MapSource::kKeys) datasets::require_split_photos(dataset, split);
+  if (source == MapSource::kKeypoints || source == MapSource::kTriangulate) datasets::require_split_photos(dataset, "train");
   const std::string source_name = map_source_name(source);
   auto note = [&](const std::string& m) {
     if (hooks.message) hooks.message(m);

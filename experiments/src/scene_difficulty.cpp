@@ -41,17 +41,18 @@ SceneDifficulty scene_difficulty(const datasets::Dataset& dataset) {
   }
   d.median_nearest_centre_m = evaluation::median(distance);
   d.median_nearest_angle_deg = evaluation::median(angle);
+  d.unit = datasets::length_unit(dataset.metadata.units);
   d.nearest_fraction_of_extent = d.training_extent_m > 0 ? d.median_nearest_centre_m / d.training_extent_m : 0;
   return d;
 }
 
 std::string describe(const SceneDifficulty& d, const std::string& name) {
   return fmt::format(
-      "{}: {} training and {} test images; a test camera is a median {:.3g} m from its nearest training camera "
-      "({:.1f} % of the training cameras' extent, {:.3g} m), and a median {:.3g} deg from the closest training "
+      "{}: {} training and {} test images; a test camera is a median {:.3g} {} from its nearest training camera "
+      "({:.1f} % of the training cameras' extent, {:.3g} {}), and a median {:.3g} deg from the closest training "
       "orientation (dataset fingerprint {}).",
-      name, d.train, d.test, d.median_nearest_centre_m, 100 * d.nearest_fraction_of_extent, d.training_extent_m,
-      d.median_nearest_angle_deg, d.fingerprint);
+      name, d.train, d.test, d.median_nearest_centre_m, d.unit, 100 * d.nearest_fraction_of_extent, d.training_extent_m,
+      d.unit, d.median_nearest_angle_deg, d.fingerprint);
 }
 
 }  // namespace geomloss::experiments

@@ -1,4 +1,5 @@
 // Folder-level reading and writing, write-side validation and the COLMAP order emulation.
+#include <algorithm>
 #include <fstream>
 #include <limits>
 #include <unordered_map>
@@ -92,9 +93,25 @@ std::optional<ColmapFormat> detect_colmap_format(const std::filesystem::path& fo
 Scene read_colmap_model(const std::filesystem::path& folder) {
   const std::optional<ColmapFormat> format = detect_colmap_format(folder);
   if (!format) {
+    // The mapper's output folder (sparse/) holds one model folder per reconstruction: name them.
+    std::vector<std::string> models;
+    std::error_code ec;
+    if (std::filesystem::is_directory(folder, ec)) {
+      for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+        if (entry.is_directory(ec) && detect_colmap_format(entry.path())) models.push_back(entry.path().filename().string());
+      }
+    }
+    std::sort(models.begin(), models.end());
+    std::string hint;
+    if (!models.empty()) {
+      hint = "; it holds the model folder" + std::string(models.size() > 1 ? "s " : " ");
+      for (std::size_t i = 0; i < models.size(); ++i) hint += (i > 0 ? ", " : "") + models[i];
+      hint += ": give " + (folder / models.front()).string() +
+              (models.size() > 1 ? " (COLMAP's mapper numbers its models from 0; inspect each to find the largest)" : "");
+    }
     throw FormatError(folder.string(),
                       "expected a COLMAP model folder holding cameras, images and points3D, "
-                      "all .bin or all .txt; neither set is complete");
+                      "all .bin or all .txt; neither set is complete" + hint);
   }
   return read_colmap_model(folder, *format);
 }

@@ -56,6 +56,13 @@ if(TARGET geomloss-torch)
   set_tests_properties(apps_help_goldens PROPERTIES LABELS cli TIMEOUT 120)
 endif()
 
+# The options that exclude each other, a table by hand against every command's --help.
+if(TARGET geomloss-torch)
+  add_test(NAME apps_option_exclusions
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_exclusions.py ${CMAKE_BINARY_DIR})
+  set_tests_properties(apps_option_exclusions PROPERTIES LABELS cli TIMEOUT 60)
+endif()
+
 # Every shipped plan's step command lines (the experiment cache's keys) against
 # tests/goldens/plan_steps.
 if(TARGET geomloss)

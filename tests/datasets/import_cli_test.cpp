@@ -144,6 +144,89 @@ TEST(sfm_import_cli, AnEmptyTestSplitIsNamedByTheCommandsThatNeedIt) {
   }
 }
 
+// A COLMAP model has no scale: its lengths print as "units" (eval, localize, tables, with a note
+// saying so), until an import gives one. --scale-from puts the two named cameras exactly that far
+// apart, --scale multiplies every centre and point (checked against the unscaled import read back),
+// and either makes the units metres, recorded in metadata.json (and so the fingerprint) and shown by
+// inspect.
+TEST(sfm_import_cli, UnitsAreTheModelsUntilAnImportGivesAScale) {
+  REALDATA_OR_SKIP(root);
+  const fs::path model = root / "colmap-kermit" / "bin";
+  if (!fs::is_directory(model)) GTEST_SKIP() << model << " does not exist";
+  TempDir tmp("import_cli_units");
+  const auto import_with = [&](const std::string& name, const std::string& extra) {
+    const fs::path out = tmp.path() / name;
+    const CommandResult r = run_geomloss("import --format colmap --input " + quote(model.string()) + " --out " +
+                                             quote(out.string()) + " --test-every 4 --images " +
+                                             quote((root / "bundler-kermit" / "images").string()) + " " + extra,
+                                         tmp.path());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return std::make_pair(out, r);
+  };
+  const auto [plain, plain_run] = import_with("plain", "");
+  EXPECT_NE(plain_run.out.find("units: unknown (the model's own scale)"), std::string::npos) << plain_run.out;
+  const CommandResult eval = run_geomloss(
+      "eval --mean-pose --data " + quote(plain.string()) + " --out " + quote((tmp.path() / "e").string()), tmp.path());
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  EXPECT_NE(eval.out.find(" units, "), std::string::npos) << eval.out;
+  EXPECT_EQ(eval.out.find(" m, "), std::string::npos) << eval.out;
+  const CommandResult retrieval = run_geomloss(
+      "localize --retrieval --data " + quote(plain.string()) + " --out " + quote((tmp.path() / "r").string()), tmp.path());
+  ASSERT_EQ(retrieval.exit_code, 0) << retrieval.err;
+  EXPECT_NE(retrieval.out.find(" units, "), std::string::npos) << retrieval.out;
+  const CommandResult tables = run_geomloss("tables " + quote((tmp.path() / "e").string()) + " " +
+                                                quote((tmp.path() / "r").string()) + " --out " +
+                                                quote((tmp.path() / "t").string()),
+                                            tmp.path());
+  ASSERT_EQ(tables.exit_code, 0) << tables.err;
+  EXPECT_NE(read_text(tmp.path() / "t" / "scenes.md").find(" units, "), std::string::npos);
+  EXPECT_NE(read_text(tmp.path() / "t" / "plots" / "cdf_position_plain.gp").find("position error (units)"),
+            std::string::npos);
+  EXPECT_NE(read_text(tmp.path() / "e" / "summary.json").find("\"units\": \"unknown\""), std::string::npos);
+
+  // --scale-from: the two cameras exactly 2.5 m apart.
+  const auto [from, from_run] = import_with("from", "--scale-from kermit000.jpg kermit010.jpg 2.5");
+  const Dataset a = read_dataset(from);
+  EXPECT_EQ(a.metadata.units, "metres");
+  ASSERT_TRUE(a.metadata.scale.has_value());
+  Eigen::Vector3d c0, c10;
+  for (const auto& [id, image] : a.scene.images) {
+    if (image.name == "kermit000.jpg") c0 = image.centre();
+    if (image.name == "kermit010.jpg") c10 = image.centre();
+  }
+  EXPECT_NEAR((c0 - c10).norm(), 2.5, 1e-9);
+  const CommandResult metric = run_geomloss(
+      "eval --mean-pose --data " + quote(from.string()) + " --out " + quote((tmp.path() / "em").string()), tmp.path());
+  EXPECT_NE(metric.out.find(" m, "), std::string::npos) << metric.out;
+  EXPECT_EQ(metric.out.find(" units, "), std::string::npos) << metric.out;
+  const CommandResult inspect = run_geomloss("inspect " + quote(from.string()), tmp.path());
+  EXPECT_NE(inspect.out.find("Units: metres (every centre and point x"), std::string::npos) << inspect.out;
+  EXPECT_NE(run_geomloss("inspect " + quote(plain.string()), tmp.path()).out.find("Units: unknown"), std::string::npos);
+
+  // --scale 2: every centre and point twice the unscaled import's; another fingerprint.
+  const auto [twice, twice_run] = import_with("twice", "--scale 2");
+  const Dataset p = read_dataset(plain), t = read_dataset(twice);
+  ASSERT_EQ(p.scene.images.size(), t.scene.images.size());
+  for (const auto& [id, image] : p.scene.images) {
+    EXPECT_LT((2 * image.centre() - t.scene.images.at(id).centre()).norm(), 1e-9) << image.name;
+  }
+  for (const auto& [id, point] : p.scene.points3D) EXPECT_LT((2 * point.xyz - t.scene.points3D.at(id).xyz).norm(), 1e-9);
+  EXPECT_EQ(t.metadata.scale, 2.0);
+  EXPECT_NE(dataset_fingerprint(p), dataset_fingerprint(t));
+
+  // Refused: both options, an image the model lacks, a distance that is not positive.
+  for (const std::string bad : {"--scale 2 --scale-from kermit000.jpg kermit010.jpg 2.5",
+                                "--scale-from kermit000.jpg nope.jpg 2.5", "--scale-from kermit000.jpg kermit010.jpg 0",
+                                "--scale -1"}) {
+    const CommandResult r = run_geomloss("import --format colmap --input " + quote(model.string()) + " --out " +
+                                             quote((tmp.path() / "bad").string()) + " " + bad,
+                                         tmp.path());
+    EXPECT_NE(r.exit_code, 0) << bad;
+    EXPECT_NE(r.err.find("--scale"), std::string::npos) << bad << ": " << r.err;
+    EXPECT_FALSE(fs::exists(tmp.path() / "bad" / "metadata.json")) << bad;
+  }
+}
+
 // The split is given one way: --test-list and --test-every together are refused before anything
 // is read (it used to take the list silently).
 TEST(sfm_import_cli, TestListAndTestEveryExcludeEachOther) {

@@ -150,7 +150,12 @@ class RunsTest(unittest.TestCase):
 
         with open(path, "a") as f:
             f.write("not_in_the_split.png,1,2,3,1,0,0,0\n")
+        # The folder holds the evaluation above: replacing it takes --overwrite (refused otherwise).
         r = fixtures.run("eval", "--data", DATA, "--predictions", path, "--method", "sigma", "--out", out, check=False)
+        self.assertIn("already holds an evaluation", r.stderr)
+        self.assertIn("pass --overwrite", r.stderr)
+        r = fixtures.run("eval", "--data", DATA, "--predictions", path, "--method", "sigma", "--out", out,
+                         "--overwrite", check=False)
         self.assertNotEqual(r.returncode, 0)
         self.assertIn("python_poses.csv: line 4: image 'not_in_the_split.png' is not in the test split", r.stderr)
         r = fixtures.run("eval", "--data", DATA, "--predictions", path, "--out", out, check=False)

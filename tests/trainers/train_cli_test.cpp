@@ -156,6 +156,8 @@ TEST(TrainCli, ShortRunResumeAndErrors) {
   r = run(common + " --loss sigma --iterations 6");
   EXPECT_NE(r.status, 0);
   EXPECT_THAT(r.output, HasSubstr("already holds a run"));
+  EXPECT_THAT(r.output, HasSubstr("--overwrite to replace it"));
+  EXPECT_NE(run(common + " --loss sigma --iterations 6 --resume --overwrite").status, 0) << "they exclude each other";
 
   // A resume keeps the stored settings: another value is an error naming the option and both
   // values, before anything trains; the same value, or a new budget or thread count, is fine.
@@ -170,6 +172,62 @@ TEST(TrainCli, ShortRunResumeAndErrors) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("resuming"));
   EXPECT_THAT(r.output, HasSubstr("after 10 iterations"));
+
+  // --overwrite replaces the run: a new log of its own 4 iterations (2 lines), not the old 10's.
+  r = run(common + " --loss sigma --iterations 4 --overwrite");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("after 4 iterations"));
+  EXPECT_THAT(r.output, Not(HasSubstr("resuming")));
+  {
+    std::ifstream again(out / "log.jsonl");
+    std::size_t n = 0;
+    for (std::string line; std::getline(again, line);) ++n;
+    EXPECT_EQ(n, 2u);
+  }
+
+  // eval refuses an evaluation folder that holds one, naming the file and --overwrite.
+  const auto eval_out = tmp.path() / "eval";
+  const std::string eval = "eval --data " + data.string() + " --run " + out.string() + " --out " + eval_out.string();
+  ASSERT_EQ(run(eval).status, 0);
+  r = run(eval);
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("already holds an evaluation (" + (eval_out / "summary.json").string() + ")"));
+  EXPECT_THAT(r.output, HasSubstr("pass --overwrite"));
+  ASSERT_EQ(run(eval + " --overwrite").status, 0);
+
+  // predict --split test names the test photos as the split does, so eval --predictions scores the
+  // file exactly as eval --run; poses of the whole photo folder need --ignore-extra, which reports
+  // the train photos it leaves out.
+  const auto split_csv = tmp.path() / "test_poses.csv", folder_csv = tmp.path() / "all_poses.csv";
+  r = run("predict --run " + out.string() + " --split test --out " + split_csv.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("predict: 4 photos of the test split of"));
+  r = run("predict --run " + out.string() + " --images " + (data / "images").string() + " --out " + folder_csv.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(run("predict --run " + out.string() + " --split test --images " + (data / "images").string() +
+                " --out " + split_csv.string())
+                .status,
+            0)
+      << "--split and --images exclude each other";
+  const auto scored = tmp.path() / "scored";
+  r = run("eval --data " + data.string() + " --predictions " + split_csv.string() + " --method sigma --out " +
+          scored.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto median_of = [](const std::filesystem::path& dir) {
+    std::ifstream in(dir / "summary.json");
+    return nlohmann::json::parse(in)["median_position_m"].get<double>();
+  };
+  EXPECT_NEAR(median_of(scored), median_of(eval_out), 1e-6);
+  r = run("eval --data " + data.string() + " --predictions " + folder_csv.string() + " --method sigma --out " +
+          (tmp.path() / "folder").string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("is not in the test split"));
+  EXPECT_THAT(r.output, HasSubstr("--ignore-extra"));
+  r = run("eval --data " + data.string() + " --predictions " + folder_csv.string() + " --method sigma --ignore-extra --out " +
+          (tmp.path() / "folder").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("16 lines of " + folder_csv.string() + " name images outside the test split"));
+  EXPECT_NEAR(median_of(tmp.path() / "folder"), median_of(eval_out), 1e-6);
 
   r = run("train --data " + (tmp.path() / "nowhere").string() + " --out " + (tmp.path() / "r2").string() +
           " --iterations 2");

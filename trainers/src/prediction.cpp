@@ -6,6 +6,7 @@
 #include <torch/cuda.h>
 #include <torch/utils.h>
 
+#include "geomloss/datasets/splits.h"
 #include "geomloss/trainers/checkpoint.h"
 #include "geomloss/trainers/batch_loader.h"
 #include "geomloss/trainers/image_preparation.h"
@@ -76,6 +77,7 @@ std::vector<Prediction> predict_samples(LoadedRun& run, const std::vector<PoseSa
 }  // namespace
 
 std::vector<Prediction> predict(LoadedRun& run, const datasets::Dataset& dataset, const PredictOptions& options) {
+  datasets::require_split_photos(dataset, options.split);
   return predict_samples(run, make_samples(dataset, options.split), options);
 }
 

@@ -11,6 +11,7 @@
 #include <torch/utils.h>
 
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/datasets/splits.h"
 #include "geomloss/torch/homoscedastic_weighting.h"
 #include "geomloss/trainers/batch_loader.h"
 #include "geomloss/trainers/memory.h"
@@ -40,6 +41,7 @@ PretrainResult pretrain(const PretrainSettings& s,
   std::vector<torch::Tensor> params = model->backbone->parameters();
   for (std::size_t k = 0; k < s.datasets.size(); ++k) {
     const datasets::Dataset d = datasets::read_dataset(s.datasets[k]);
+    datasets::require_split_photos(d, "train");
     auto samples = make_samples(d, "train", {});
     LoaderOptions lo;
     lo.batch = std::min<int>(s.batch, static_cast<int>(samples.size()));

@@ -101,7 +101,7 @@ TrainSettings effective_settings(const TrainSettings& given, bool resume) {
   if (!resume) {
     if (std::filesystem::exists(run_dir / "settings.json")) {
       throw std::runtime_error(run_dir.string() + " already holds a run (settings.json): pass --resume to "
-                               "continue it, or choose another --out");
+                               "continue it, --overwrite to replace it, or choose another --out");
     }
     return given;
   }

@@ -17,6 +17,7 @@
 
 #include "geomloss/norms.h"
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/datasets/splits.h"
 #include "geomloss/torch/homoscedastic_weighting.h"
 #include "geomloss/torch/ops.h"
 #include "geomloss/trainers/checkpoint.h"
@@ -196,6 +197,7 @@ class TrainingRun {
     sample_options.with_points = std::any_of(stages_.begin(), stages_.end(), uses_points);
     sample_options.max_points_per_image = settings_.points_per_image;
     sample_options.seed = settings_.seed;
+    datasets::require_split_photos(dataset, "train");  // before any work, naming images_dir and --images
     auto samples = make_samples(dataset, "train", sample_options);
     if (static_cast<std::size_t>(settings_.batch) > samples.size()) {
       note("batch " + std::to_string(settings_.batch) + " is more than the " + std::to_string(samples.size()) +

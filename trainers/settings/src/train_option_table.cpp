@@ -159,6 +159,7 @@ std::vector<Option> make_table() {
   add(process("dist-backend", Kind::kWord));
   add(process("dist-timeout", Kind::kNumber));
   add(process("resume", Kind::kFlag));
+  add(process("overwrite", Kind::kFlag));
   Option& other = add(setting("allow-other-dataset", &S::allow_other_dataset,
                               "Fine-tune (--init) or resume a network trained on a dataset with another fingerprint "
                               "(other images, labels or split); refused otherwise",

@@ -65,6 +65,9 @@ struct DatasetMetadata {
   Eigen::Vector3d frame_offset = Eigen::Vector3d::Zero();
   // "metres" or "unknown".
   std::string units = "unknown";
+  // The factor an import multiplied the source's centres and points by to make them metres
+  // (import --scale / --scale-from; notes["scale"] says how); std::nullopt: as the source had them.
+  std::optional<double> scale;
   DatasetCounts counts;  // write_dataset fills it from the scene and the splits
   // What the import left out, by reason, e.g. {"unregistered camera": 2}. Nothing is
   // dropped without a count here.
@@ -163,6 +166,10 @@ std::string dataset_name(const std::filesystem::path& dir);
 // Blank lines in the lists are skipped; a line is otherwise the name exactly (a final '\r'
 // removed).
 Dataset read_dataset(const std::filesystem::path& dir);
+
+// How a length of a dataset with these units is printed: "m" for "metres", "units" otherwise
+// (an SfM model's own, arbitrary scale).
+std::string length_unit(const std::string& units);
 
 // The metadata alone (DIR/metadata.json), as read_dataset checks it (without the counts).
 DatasetMetadata read_dataset_metadata(const std::filesystem::path& metadata_json);

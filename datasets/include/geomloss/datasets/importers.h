@@ -6,6 +6,8 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <optional>
+#include <string>
 
 #include "geomloss/datasets/cambridge.h"
 #include "geomloss/datasets/dataset.h"
@@ -30,7 +32,26 @@ struct ImportOptions {
   SevenScenesOptions seven_scenes;
   DubrovnikOptions dubrovnik;
   int threads = 0;  // decoding the images of `images` (<= 0: all cores)
+  // The model's scale, for a source without one (COLMAP, NVM, Bundler: "unknown" units): every
+  // camera centre and point multiplied by `scale`, or by the factor that puts the camera centres
+  // of two images `scale_from` metres apart; either makes the dataset's units metres. At most
+  // one of the two.
+  std::optional<double> scale;
+  struct ScaleFrom {
+    std::string image_a, image_b;
+    double metres = 0;
+  };
+  std::optional<ScaleFrom> scale_from;
 };
+
+// The factor that puts the centres of images a and b (by name) `metres` apart.
+// std::invalid_argument naming what is wrong: an image the scene does not hold, two centres at
+// the same place, a distance that is not a positive number.
+double scale_between_cameras(const sfm::Scene& scene, const std::string& image_a, const std::string& image_b,
+                             double metres);
+// Every camera centre and 3-D point of `scene` multiplied by `factor` (> 0 and finite): the
+// rotations stay, a translation t = -R c becomes factor t.
+void scale_scene(sfm::Scene& scene, double factor);
 
 // Reads the source, splits it and fills the metadata it knows (source_path absolute). With
 // `images` given, every image of both splits must exist there and decode at its camera's size

@@ -15,4 +15,11 @@ namespace geomloss::datasets {
 // lists no image): import it again with --test-every N or --test-list FILE".
 const std::vector<sfm::image_t>& split_ids(const Dataset& dataset, const std::string& split);
 
+// Checks, before any work, that every photo of `split` is in the dataset's images_dir (a
+// dataset imported without its photos has none there). std::invalid_argument naming the first
+// missing file, how many are missing, the images_dir and the way to give it:
+// "IMAGES/a.jpg: no such image file (3 of 8 photos of the train split of DIR are not in its
+// images_dir IMAGES: import it again with --images DIR, the folder of its photos)".
+void require_split_photos(const Dataset& dataset, const std::string& split);
+
 }  // namespace geomloss::datasets

@@ -88,9 +88,10 @@ PlotFiles plot_training_curves(const TrainingLog& log, const std::string& title,
 // The paper's Figure 2: median position error (left axis, series colour 1) and median rotation
 // error (right axis, series colour 2) against beta on a log axis. Points whose beta is not
 // positive or whose median is infinite are left out (std::invalid_argument when none remain).
+// `unit`: the dataset's length unit (EvalInfo::length_unit).
 PlotFiles plot_beta_sweep(const std::vector<std::pair<double, EvalSummary>>& runs,
                           const std::string& title, const std::filesystem::path& stem,
-                          const PlotOptions& options = {});
+                          const PlotOptions& options = {}, const std::string& unit = "m");
 
 // Where the errors go (error_directions.h): two scatter panels over the localized results,
 // sideways position error (right, in the dataset's units) against yaw, and vertical (down)

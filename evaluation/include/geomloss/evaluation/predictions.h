@@ -39,13 +39,15 @@ void write_predictions_images_txt(const std::filesystem::path& file, const std::
 struct SplitPredictions {
   std::vector<Prediction> predictions;  // one per image of the split, in the split's order
   std::vector<std::string> missing;     // split images the file has no line for (no pose)
+  std::vector<std::string> ignored;     // lines naming images outside the split (ignore_extra)
 };
 
 // The file's predictions for `split` ("train" or "test") of the dataset. An image of the split
 // that the file leaves out counts as failed (no pose), as a query a method could not answer.
-// sfm::FormatError naming the file and the line of an image that is not in the split;
-// std::invalid_argument for an unknown split.
+// sfm::FormatError naming the file and the line of an image that is not in the split, unless
+// `ignore_extra` (then it is left out and listed in `ignored`: a file of poses for a whole photo
+// folder, train and test images together); std::invalid_argument for an unknown split.
 SplitPredictions predictions_for_split(const datasets::Dataset& dataset, const std::string& split,
-                                       const std::filesystem::path& file);
+                                       const std::filesystem::path& file, bool ignore_extra = false);
 
 }  // namespace geomloss::evaluation

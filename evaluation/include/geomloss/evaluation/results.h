@@ -55,6 +55,13 @@ struct EvalInfo {
   // datasets::dataset_fingerprint of the data it was evaluated on (and, for a network, trained
   // on); empty in directories written before fingerprints existed.
   std::string dataset_fingerprint;
+  // The dataset's units ("metres" or "unknown": an SfM model's own scale); empty in directories
+  // written before units were recorded.
+  std::string units;
+
+  // How its lengths print: "units" for a dataset of unknown units, else "m" (also when not recorded,
+  // as before).
+  std::string length_unit() const { return units == "unknown" ? "units" : "m"; }
 
   nlohmann::json to_json() const;
   // The info keys of a summary.json; FormatError naming `path` and the key when one is
@@ -85,6 +92,11 @@ struct PoseResult {
 using Threshold = datasets::AccuracyThreshold;
 // Five pairs from fine to coarse: (0.25, 2) (0.5, 5) (2, 5) (5, 10) (10, 10).
 std::vector<Threshold> default_thresholds();
+
+// What a command prints below the numbers of a dataset without a scale.
+inline constexpr const char* kUnitsNote =
+    "  (the dataset has no scale: positions, errors and thresholds are in the model's own units; import it with "
+    "--scale S or --scale-from IMAGE_A IMAGE_B METRES for metres)";
 
 struct EvalSummary {
   std::size_t count = 0, failed = 0;
@@ -148,6 +160,9 @@ bool is_trained_method(const std::string& method);
 // std::invalid_argument for an image not in the dataset or listed twice.
 std::vector<PoseResult> results_against_labels(const datasets::Dataset& dataset,
                                                const std::vector<Prediction>& predictions);
+
+// The files write_eval_dir writes (util::prepare_output_dir refuses a folder holding one).
+inline const std::vector<std::string> kEvalDirFiles = {"summary.json", "per_image.csv", "predicted_images.txt"};
 
 // Writes EVAL_DIR/per_image.csv, EVAL_DIR/summary.json and EVAL_DIR/predicted_images.txt
 // (created if missing; existing files replaced) for predictions on a split of `dataset`; the

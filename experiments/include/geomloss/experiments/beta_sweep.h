@@ -33,6 +33,7 @@ struct BetaSweepOptions {
 struct BetaSweepResult {
   std::vector<std::pair<double, evaluation::EvalSummary>> points;  // in the order of betas
   evaluation::PlotFiles plot;
+  std::string unit = "m";  // the dataset's length unit ("units" without a scale)
 };
 
 BetaSweepResult run_beta_sweep(const BetaSweepOptions& options);

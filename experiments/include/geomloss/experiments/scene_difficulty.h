@@ -17,6 +17,7 @@ struct SceneDifficulty {
   double nearest_fraction_of_extent = 0;
   double median_nearest_angle_deg = 0;
   std::size_t train = 0, test = 0;
+  std::string unit = "m";  // datasets::length_unit of the dataset ("units" without a scale)
 };
 
 // std::invalid_argument when either split is empty.

@@ -106,6 +106,9 @@ struct TrainHooks {
 TrainResult train(TrainSettings settings, bool resume = false, const TrainHooks& hooks = {},
                   const DistributedOptions& dist = {});
 
+// What a run writes in its RUN_DIR (train --overwrite removes these, and only these).
+inline const std::vector<std::string> kRunDirEntries = {"settings.json", "log.jsonl", "summary.json", "checkpoints"};
+
 // Reads RUN_DIR/settings.json.
 TrainSettings read_run_settings(const std::filesystem::path& run_dir);
 
