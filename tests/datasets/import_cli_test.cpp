@@ -89,6 +89,17 @@ TEST(sfm_import_cli, ColmapModelImportsAndReadsBack) {
   EXPECT_NE(r.out.find("images 11 (train 8, test 3)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("frame offset"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("skipped: nothing"), std::string::npos) << r.out;
+  // Imported without --images and no photos where images_dir points: said, with the way to give them.
+  EXPECT_NE(r.out.find("warning: 11 of 11 photos are not in images_dir"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("import again with --images DIR"), std::string::npos) << r.out;
+  // The folder above the model folders (as COLMAP's sparse/ above 0/) names them and the one to give.
+  const CommandResult above = run_geomloss("import --format colmap --input " + quote((root / "colmap-kermit").string()) +
+                                               " --out " + quote((tmp.path() / "above").string()),
+                                           tmp.path());
+  EXPECT_NE(above.exit_code, 0);
+  EXPECT_NE(above.err.find("it holds the model folders bin, txt: give " + (root / "colmap-kermit" / "bin").string()),
+            std::string::npos)
+      << above.err;
   for (const char* f : {"metadata.json", "train.txt", "test.txt", "model/cameras.bin", "model/images.bin",
                         "model/points3D.bin"}) {
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
@@ -170,10 +181,17 @@ TEST(sfm_import_cli, UnitsAreTheModelsUntilAnImportGivesAScale) {
   ASSERT_EQ(eval.exit_code, 0) << eval.err;
   EXPECT_NE(eval.out.find(" units, "), std::string::npos) << eval.out;
   EXPECT_EQ(eval.out.find(" m, "), std::string::npos) << eval.out;
-  const CommandResult retrieval = run_geomloss(
-      "localize --retrieval --data " + quote(plain.string()) + " --out " + quote((tmp.path() / "r").string()), tmp.path());
+  const std::string localize = "localize --retrieval --data " + quote(plain.string()) + " --out " +
+                               quote((tmp.path() / "r").string());
+  const CommandResult retrieval = run_geomloss(localize, tmp.path());
   ASSERT_EQ(retrieval.exit_code, 0) << retrieval.err;
   EXPECT_NE(retrieval.out.find(" units, "), std::string::npos) << retrieval.out;
+  // The folder now holds an evaluation: refused before any work, naming --overwrite, which replaces it.
+  const CommandResult again = run_geomloss(localize, tmp.path());
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_NE(again.err.find("already holds an evaluation"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("pass --overwrite"), std::string::npos) << again.err;
+  EXPECT_EQ(run_geomloss(localize + " --overwrite", tmp.path()).exit_code, 0);
   const CommandResult tables = run_geomloss("tables " + quote((tmp.path() / "e").string()) + " " +
                                                 quote((tmp.path() / "r").string()) + " --out " +
                                                 quote((tmp.path() / "t").string()),
