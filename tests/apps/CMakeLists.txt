@@ -52,7 +52,7 @@ endif()
 # Every --help text against tests/goldens/help (scripts/goldens.py writes them).
 if(TARGET geomloss-torch)
   add_test(NAME apps_help_goldens
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_help_goldens.sh ${CMAKE_BINARY_DIR})
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_goldens.sh help ${CMAKE_BINARY_DIR})
   set_tests_properties(apps_help_goldens PROPERTIES LABELS cli TIMEOUT 120)
 endif()
 
@@ -67,7 +67,7 @@ endif()
 # tests/goldens/plan_steps.
 if(TARGET geomloss)
   add_test(NAME apps_plan_steps_goldens
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_plan_steps_goldens.sh ${CMAKE_BINARY_DIR})
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_goldens.sh steps ${CMAKE_BINARY_DIR})
   set_tests_properties(apps_plan_steps_goldens PROPERTIES LABELS cli TIMEOUT 60)
 endif()
 
