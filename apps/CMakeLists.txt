@@ -8,6 +8,9 @@ add_library(geomloss_commands OBJECT
   convert_command.cpp
   model_source.cpp
   import_command.cpp
+  reconstruct_command.cpp
+  split_scale_options.cpp
+  dataset_summary.cpp
   synth_command.cpp
   tables_command.cpp
   localize_command.cpp

@@ -9,6 +9,7 @@ namespace geomloss::apps {
 void add_inspect_command(CLI::App& app);
 void add_convert_command(CLI::App& app);
 void add_import_command(CLI::App& app);
+void add_reconstruct_command(CLI::App& app);
 void add_synth_command(CLI::App& app);
 void add_tables_command(CLI::App& app);
 void add_localize_command(CLI::App& app);

@@ -11,6 +11,8 @@
 #include <fmt/format.h>
 
 #include "commands.h"
+#include "dataset_summary.h"
+#include "split_scale_options.h"
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/datasets/importers.h"
 
@@ -20,8 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct ImportCliOptions {
-  std::string format, input, out, images, list, test_list;
-  std::size_t test_every = 8;
+  std::string format, input, out, images, list;
+  SplitScaleOptions split_scale;
   bool overwrite = false;
   std::size_t details = 20;
   std::string nvm_origin = "principal";
@@ -29,16 +31,12 @@ struct ImportCliOptions {
   datasets::CambridgeOptions cambridge;
   datasets::SevenScenesOptions seven;
   bool no_keys = false;
-  double scale = 0;                     // 0: not given
-  std::vector<std::string> scale_from;  // IMAGE_A IMAGE_B METRES
 
   datasets::ImportOptions import_options() const {
     datasets::ImportOptions i;
     i.format = *datasets::parse_source_format(format);
     i.input = input;
     i.images = images;
-    i.test_list = test_list;
-    i.test_every = test_every;
     i.bundler_list = list;
     i.nvm_origin = nvm_origin == "topleft" ? sfm::NvmMeasurementOrigin::kTopLeft
                                            : sfm::NvmMeasurementOrigin::kPrincipalPoint;
@@ -48,22 +46,7 @@ struct ImportCliOptions {
     i.dubrovnik.use_keys = !no_keys;
     i.dubrovnik.threads = seven.num_threads;
     i.threads = seven.num_threads;
-    if (scale != 0) i.scale = scale;
-    if (!scale_from.empty()) {
-      double metres = 0;
-      try {
-        std::size_t used = 0;
-        metres = std::stod(scale_from[2], &used);
-        if (used != scale_from[2].size()) metres = 0;
-      } catch (const std::exception&) {
-        metres = 0;
-      }
-      if (!(metres > 0)) {
-        throw CLI::ValidationError("--scale-from",
-                                   "'" + scale_from[2] + "' is not a positive distance in metres (IMAGE_A IMAGE_B METRES)");
-      }
-      i.scale_from = datasets::ImportOptions::ScaleFrom{scale_from[0], scale_from[1], metres};
-    }
+    split_scale.apply(i);
     return i;
   }
 };
@@ -75,36 +58,7 @@ void run_import(const ImportCliOptions& o) {
   const datasets::DatasetMetadata m = datasets::write_dataset(o.out, imported.scene, imported.split.train,
                                                     imported.split.test, imported.metadata, write_options);
 
-  const datasets::DatasetCounts& c = m.counts;
-  std::cout << fmt::format("geomloss import: wrote {} ({} from {})\n", o.out, datasets::source_format_name(m.source_format),
-                           m.source_path);
-  std::cout << fmt::format("  cameras {}, images {} (train {}, test {}), points {}, observations {}\n",
-                           c.cameras, c.images, c.train, c.test, c.points, c.observations);
-  std::cout << fmt::format("  frame offset (mean training centre) {:.9g} {:.9g} {:.9g} ({})\n",
-                           m.frame_offset.x(), m.frame_offset.y(), m.frame_offset.z(), m.units);
-  if (m.units != "metres") {
-    std::cout << "  units: unknown (the model's own scale): lengths print as 'units'; give --scale S or --scale-from "
-                 "IMAGE_A IMAGE_B METRES to make them metres\n";
-  }
-  std::cout << fmt::format("  images: {}\n", m.images_dir);
-  for (const auto& [key, value] : m.notes) std::cout << fmt::format("  {}: {}\n", key, value);
-  if (m.accuracy_threshold) {
-    std::cout << fmt::format("  accuracy threshold: < {:g} m and < {:g} deg\n", m.accuracy_threshold->position_m,
-                             m.accuracy_threshold->rotation_deg);
-  }
-  if (!m.keys_dir.empty()) std::cout << fmt::format("  key files: {}\n", m.keys_dir);
-  if (m.skipped.empty()) {
-    std::cout << "  skipped: nothing\n";
-  } else {
-    for (const auto& [reason, count] : m.skipped) std::cout << fmt::format("  skipped: {} x {}\n", count, reason);
-  }
-  for (std::size_t i = 0; i < imported.details.size() && i < o.details; ++i) {
-    std::cout << "    " << imported.details[i] << "\n";
-  }
-  if (imported.details.size() > o.details) {
-    std::cout << fmt::format("    ... and {} more (--details N)\n", imported.details.size() - o.details);
-  }
-  if (c.test == 0) std::cout << "  warning: the test split is empty\n";
+  print_dataset_summary("import", o.out, imported, m, o.details);
   if (o.images.empty()) {
     // Training, eval --run, predict --split and localize read the photos from images_dir.
     const datasets::Dataset written = datasets::read_dataset(o.out);
@@ -113,6 +67,7 @@ void run_import(const ImportCliOptions& o) {
       for (sfm::image_t id : *split) missing += fs::is_regular_file(written.images_path() / written.scene.images.at(id).name) ? 0 : 1;
     }
     if (missing > 0) {
+      const datasets::DatasetCounts& c = m.counts;
       std::cout << fmt::format("  warning: {} of {} photos are not in images_dir {}: train, eval --run, predict --split "
                                "and localize need them; import again with --images DIR (the photos' folder), which also "
                                "checks that each decodes at its camera's size\n",
@@ -142,24 +97,7 @@ void add_import_command(CLI::App& app) {
                   "Images folder recorded in metadata.json (default: the source's); every listed image must be "
                   "there and decode at its camera's size");
   cmd->add_option("--list", o->list, "bundler: list.txt (default: list.txt beside bundle.out)");
-  CLI::Option* test_list = cmd->add_option(
-      "--test-list", o->test_list,
-      "colmap/nvm/bundler: file of test image names, lines 'name' or 'name 0 focal' (the rest train)");
-  CLI::Option* test_every = cmd->add_option("--test-every", o->test_every,
-                                            "colmap/nvm/bundler: names sorted, every N-th from the first to test (0: none)")
-                                ->capture_default_str();
-  test_list->excludes(test_every);  // two ways to give the split: one, never a silent choice
-  CLI::Option* scale = cmd->add_option("--scale", o->scale,
-                                       "Multiply every camera centre and point by S: the model's units become metres "
-                                       "(COLMAP, NVM and Bundler models have no scale of their own)")
-                           ->check(CLI::PositiveNumber);
-  CLI::Option* scale_from =
-      cmd->add_option("--scale-from", o->scale_from,
-                      "The scale that puts the camera centres of two images a known distance apart: IMAGE_A IMAGE_B "
-                      "METRES (their names in the model); the units become metres")
-          ->expected(3)
-          ->type_name("IMAGE_A IMAGE_B METRES");
-  scale->excludes(scale_from);
+  add_split_scale_options(cmd, o->split_scale);
   cmd->add_flag("--overwrite", o->overwrite, "Replace a dataset already in --out");
   cmd->add_option("--details", o->details, "Skipped items listed in the summary")->capture_default_str();
   cmd->add_option("--nvm-origin", o->nvm_origin,

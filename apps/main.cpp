@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   geomloss::apps::add_inspect_command(app);
   geomloss::apps::add_convert_command(app);
   geomloss::apps::add_import_command(app);
+  geomloss::apps::add_reconstruct_command(app);
   geomloss::apps::add_synth_command(app);
   geomloss::apps::add_tables_command(app);
   geomloss::apps::add_localize_command(app);

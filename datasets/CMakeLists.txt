@@ -1,6 +1,7 @@
 # The dataset directory and everything that makes one from a model or a distributed dataset:
-# the importers (COLMAP, NVM, Bundler, Cambridge Landmarks, 7-Scenes, Dubrovnik 6K), per-image visibility
-# and image decoding. The only module under the trainers that links OpenCV (image files).
+# the importers (COLMAP, NVM, Bundler, Cambridge Landmarks, 7-Scenes, Dubrovnik 6K), per-image visibility,
+# image decoding, and photos to a dataset through the colmap program (reconstruct.h). The only module
+# under the trainers that links OpenCV (image files).
 geomloss_add_library(datasets STATIC
   SOURCES
     src/dataset.cpp
@@ -12,6 +13,7 @@ geomloss_add_library(datasets STATIC
     src/image_files.cpp
     src/image_header.cpp
     src/splits.cpp
+    src/reconstruct.cpp
   PUBLIC geomloss::sfm Eigen3::Eigen
   PRIVATE geomloss::util opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json fmt::fmt)
 target_include_directories(geomloss_datasets SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -109,7 +109,7 @@ def roots_for(demo_dir, build_dir=None):
     return roots
 
 
-HELP_COMMANDS = ["", "inspect", "convert", "import", "synth", "tables", "localize", "train",
+HELP_COMMANDS = ["", "inspect", "convert", "import", "reconstruct", "synth", "tables", "localize", "train",
                  "eval", "predict", "export", "pretrain", "experiment", "demo", "sweep-beta", "launch"]
 
 

@@ -13,6 +13,7 @@ import sys
 # command -> pairs of options that exclude each other
 EXCLUSIONS = {
     "import": [("--test-list", "--test-every"), ("--scale", "--scale-from")],
+    "reconstruct": [("--test-list", "--test-every"), ("--scale", "--scale-from")],
     "eval": [("--run", "--predictions"), ("--mean-pose", "--predictions"), ("--mean-pose", "--run")],
     "localize": [("--retrieval", o) for o in ("--map", "--database", "--max-correspondences", "--ratio",
                                               "--active-neighbours", "--no-guided", "--threshold",
@@ -22,7 +23,7 @@ EXCLUSIONS = {
     "sweep-beta": [("--iterations", "--epochs")],
     "demo": [("--quick", "--extended")],
 }
-COMMANDS = ["inspect", "convert", "import", "synth", "tables", "localize", "train", "eval", "predict",
+COMMANDS = ["inspect", "convert", "import", "reconstruct", "synth", "tables", "localize", "train", "eval", "predict",
             "export", "pretrain", "experiment", "demo", "sweep-beta", "launch"]
 
 

@@ -13,6 +13,23 @@ geomloss_add_test(datasets_import_cli_test SOURCES import_cli_test.cpp LIBS ${DA
                   LABELS realdata)
 target_compile_definitions(datasets_import_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(datasets_import_cli_test geomloss)
+# `geomloss reconstruct` with the real colmap on real photos: photos-et (9 photos, seconds) and
+# photos-fountain-p11 (11 photos at 3072 x 2048 against LIDAR-registered cameras: slow).
+add_executable(datasets_reconstruct_cli_test reconstruct_cli_test.cpp)
+target_link_libraries(datasets_reconstruct_cli_test PRIVATE ${DATASETS_TEST_LIBS} GTest::gtest GTest::gtest_main)
+target_compile_options(datasets_reconstruct_cli_test PRIVATE ${GEOMLOSS_WARNING_FLAGS})
+target_compile_definitions(datasets_reconstruct_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
+add_dependencies(datasets_reconstruct_cli_test geomloss)
+foreach(case PhotosBecomeTheUndistortedModelsDataset WithoutColmapTheErrorSaysHowToGetIt
+             ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres)
+  add_test(NAME datasets_reconstruct_cli_test.ReconstructCli.${case}
+           COMMAND datasets_reconstruct_cli_test --gtest_filter=ReconstructCli.${case})
+  set_tests_properties(datasets_reconstruct_cli_test.ReconstructCli.${case}
+    PROPERTIES LABELS "realdata;colmap" TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endforeach()
+set_property(TEST datasets_reconstruct_cli_test.ReconstructCli.ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres
+             APPEND PROPERTY LABELS slow)
+
 # Dubrovnik 6K as distributed, on a miniature copy written by the test.
 geomloss_add_test(datasets_dubrovnik_test SOURCES dubrovnik_test.cpp
                   LIBS ${DATASETS_TEST_LIBS} opencv_core opencv_imgcodecs)

@@ -1,0 +1,139 @@
+// `geomloss reconstruct` with the real `colmap` on real photos ($GEOMLOSS_REALDATA; skipped when
+// unset or when colmap is not on PATH): the dataset it writes is COLMAP's undistorted model
+// (labels equal its poses), its logs are kept, and on photos-fountain-p11, whose cameras were
+// registered to a LIDAR scan, --scale-from on the two ground-truth cameras farthest apart puts
+// every reconstructed centre within 5 cm of the truth after a rigid alignment (no scale fitted).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "geomloss/datasets/dataset.h"
+#include "geomloss/sfm/colmap_io.h"
+#include "geomloss/testing/command.h"
+#include "geomloss/testing/files.h"
+
+#ifndef GEOMLOSS_BINARY
+#error "GEOMLOSS_BINARY must name the geomloss executable"
+#endif
+
+namespace geomloss::datasets {
+namespace {
+
+namespace fs = std::filesystem;
+using geomloss::testing::TempDir;
+
+testing::CommandResult geomloss(const std::string& args) {
+  return testing::run_command(std::string(GEOMLOSS_BINARY) + " " + args);
+}
+
+bool have_colmap() { return std::system("command -v colmap > /dev/null 2>&1") == 0; }
+
+#define PHOTOS_OR_SKIP(var, set)                                                                           \
+  const char* root_ = std::getenv("GEOMLOSS_REALDATA");                                                    \
+  if (root_ == nullptr) GTEST_SKIP() << "GEOMLOSS_REALDATA is not set (e.g. ../shared/realdata): skipped"; \
+  if (!have_colmap()) GTEST_SKIP() << "colmap is not on PATH: skipped";                                    \
+  const fs::path var = fs::path(root_) / (set);                                                            \
+  if (!fs::is_directory(var)) GTEST_SKIP() << var << " does not exist"
+
+TEST(ReconstructCli, PhotosBecomeTheUndistortedModelsDataset) {
+  PHOTOS_OR_SKIP(photos, "photos-et");
+  TempDir tmp("reconstruct_et");
+  const fs::path out = tmp.path() / "et";
+  const auto r = geomloss("reconstruct --images " + photos.string() + " --out " + out.string() + " --test-every 3");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("[4/4] colmap image_undistorter"), std::string::npos) << r.output;
+  const Dataset d = read_dataset(out);
+  const std::size_t n = d.scene.images.size();
+  EXPECT_GE(n, 7u) << r.output;  // of 9: what COLMAP 3.8 registers of this set
+  EXPECT_NE(r.output.find("registered " + std::to_string(n) + " of 9 photos"), std::string::npos) << r.output;
+  EXPECT_EQ(d.train.size() + d.test.size(), n);
+  EXPECT_EQ(d.metadata.units, "unknown");
+  for (const char* log : {"feature_extractor", "exhaustive_matcher", "mapper", "image_undistorter"}) {
+    EXPECT_GT(fs::file_size(out / "colmap" / "logs" / (std::string(log) + ".log")), 0u) << log;
+  }
+  // The labels are COLMAP's undistorted model, a pinhole camera, and the photos decode there.
+  const sfm::Scene undistorted = sfm::read_colmap_model(out / "colmap" / "undistorted" / "sparse");
+  ASSERT_EQ(undistorted.images.size(), n);
+  for (const auto& [id, image] : undistorted.images) {
+    EXPECT_LT((d.scene.images.at(id).centre() - image.centre()).norm(), 1e-9) << image.name;
+    EXPECT_TRUE(fs::is_regular_file(d.images_path() / image.name)) << image.name;
+  }
+  for (const auto& [id, camera] : d.scene.cameras) EXPECT_EQ(camera.model, sfm::CameraModelId::kPinhole);
+  // The folder holds a dataset now: refused before any work, naming --overwrite.
+  const auto again = geomloss("reconstruct --images " + photos.string() + " --out " + out.string());
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_NE(again.output.find("pass --overwrite"), std::string::npos) << again.output;
+  EXPECT_EQ(again.output.find("[1/4]"), std::string::npos) << again.output;
+}
+
+TEST(ReconstructCli, WithoutColmapTheErrorSaysHowToGetIt) {
+  TempDir tmp("reconstruct_no_colmap");
+  fs::create_directories(tmp.path() / "photos");
+  std::ofstream(tmp.path() / "photos" / "a.jpg") << "not a photo";
+  const auto r = geomloss("reconstruct --images " + (tmp.path() / "photos").string() + " --out " +
+                          (tmp.path() / "out").string() + " --colmap " + (tmp.path() / "no-colmap").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("install it (apt-get install colmap) or give --colmap PATH"), std::string::npos) << r.output;
+}
+
+// The ground truth of a photos-fountain-p11 image: the centre (metres, the LIDAR scan's frame),
+// the eighth line of its .camera file (K, distortion, R camera to world, C, size).
+Eigen::Vector3d true_centre(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  for (int i = 0; i < 7; ++i) std::getline(in, line);
+  Eigen::Vector3d c;
+  in >> c.x() >> c.y() >> c.z();
+  if (!in) ADD_FAILURE() << file << ": no centre on line 8";
+  return c;
+}
+
+TEST(ReconstructCli, ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres) {
+  PHOTOS_OR_SKIP(set, "photos-fountain-p11");
+  std::map<std::string, Eigen::Vector3d> truth;
+  for (const auto& entry : fs::directory_iterator(set / "gt_dense_cameras")) {
+    const std::string name = entry.path().stem().string();  // "0000.jpg"
+    truth[name] = true_centre(entry.path());
+  }
+  // The two true cameras farthest apart give the scale.
+  std::string a, b;
+  double widest = 0;
+  for (const auto& [na, ca] : truth) {
+    for (const auto& [nb, cb] : truth) {
+      if ((ca - cb).norm() > widest) widest = (ca - cb).norm(), a = na, b = nb;
+    }
+  }
+  TempDir tmp("reconstruct_fountain");
+  const fs::path out = tmp.path() / "fountain";
+  const auto r = geomloss("reconstruct --images " + (set / "images").string() + " --out " + out.string() +
+                          " --max-image-size 1600 --scale-from " + a + " " + b + " " + std::to_string(widest));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Dataset d = read_dataset(out);
+  EXPECT_EQ(d.metadata.units, "metres");
+  ASSERT_EQ(d.scene.images.size(), truth.size()) << r.output;  // all 11 registered
+  Eigen::Matrix3Xd ours(3, static_cast<Eigen::Index>(truth.size())), theirs(3, static_cast<Eigen::Index>(truth.size()));
+  std::vector<std::string> names;
+  Eigen::Index k = 0;
+  for (const auto& [id, image] : d.scene.images) {
+    ASSERT_TRUE(truth.count(image.name)) << image.name;
+    ours.col(k) = image.centre();
+    theirs.col(k) = truth.at(image.name);
+    names.push_back(image.name);
+    ++k;
+  }
+  const Eigen::Matrix4d rigid = Eigen::umeyama(ours, theirs, /*with_scaling=*/false);
+  for (Eigen::Index i = 0; i < k; ++i) {
+    const Eigen::Vector3d moved = rigid.topLeftCorner<3, 3>() * ours.col(i) + rigid.topRightCorner<3, 1>();
+    EXPECT_LT((moved - theirs.col(i)).norm(), 0.05) << names[static_cast<std::size_t>(i)];
+  }
+}
+
+}  // namespace
+}  // namespace geomloss::datasets
