@@ -82,11 +82,14 @@ void run_eval(const EvalOptions& o) {
     if (o.method.empty()) throw std::invalid_argument("eval: --predictions needs --method (the table row it belongs to)");
     const ev::SplitPredictions given = ev::predictions_for_split(dataset, o.split, o.predictions, o.ignore_extra);
     const std::string label = o.label.empty() ? o.method + " (" + std::filesystem::path(o.predictions).stem().string() + ")" : o.label;
-    // With the dataset's fingerprint and units, as write_eval_dir records for every evaluation.
-    const ev::EvalInfo info{o.method, label, scene, o.split, true,
-                            {{"dataset_dir", std::filesystem::absolute(dataset.dir).string()},
-                             {"predictions", std::filesystem::absolute(o.predictions).string()}},
-                            datasets::dataset_fingerprint(dataset), dataset.metadata.units};
+    // write_eval_dir records the dataset's fingerprint and units, as for every evaluation.
+    ev::EvalInfo info;
+    info.method = o.method;
+    info.method_label = label;
+    info.scene = scene;
+    info.split = o.split;
+    info.settings = {{"dataset_dir", std::filesystem::absolute(dataset.dir).string()},
+                     {"predictions", std::filesystem::absolute(o.predictions).string()}};
     double total_ms = 0;
     for (const auto& p : given.predictions) total_ms += p.inference_ms;
     const double images_per_s = total_ms > 0 ? 1000.0 * given.predictions.size() / total_ms : 0.0;

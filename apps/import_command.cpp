@@ -15,6 +15,7 @@
 #include "split_scale_options.h"
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/datasets/importers.h"
+#include "geomloss/datasets/splits.h"
 
 namespace geomloss::apps {
 namespace {
@@ -62,10 +63,8 @@ void run_import(const ImportCliOptions& o) {
   if (o.images.empty()) {
     // Training, eval --run, predict --split and localize read the photos from images_dir.
     const datasets::Dataset written = datasets::read_dataset(o.out);
-    std::size_t missing = 0;
-    for (const auto* split : {&written.train, &written.test}) {
-      for (sfm::image_t id : *split) missing += fs::is_regular_file(written.images_path() / written.scene.images.at(id).name) ? 0 : 1;
-    }
+    std::size_t missing = datasets::missing_photos(written, written.train).size();
+    missing += datasets::missing_photos(written, written.test).size();
     if (missing > 0) {
       const datasets::DatasetCounts& c = m.counts;
       std::cout << fmt::format("  warning: {} of {} photos are not in images_dir {}: train, eval --run, predict --split "

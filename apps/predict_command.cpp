@@ -54,16 +54,11 @@ std::vector<tr::PhotoFile> list_photos(const fs::path& dir) {
 
 // The photos of a split of the dataset, from its images_dir, named as the split names them.
 std::vector<tr::PhotoFile> split_photos(const datasets::Dataset& dataset, const std::string& split) {
+  datasets::require_split_photos(dataset, split);
   std::vector<tr::PhotoFile> photos;
   for (sfm::image_t id : datasets::split_ids(dataset, split)) {
     const std::string& name = dataset.scene.images.at(id).name;
-    const fs::path file = dataset.images_path() / name;
-    if (!fs::is_regular_file(file)) {
-      throw std::invalid_argument("predict: " + file.string() + ": no such image file (the " + split + " split of " +
-                                  dataset.dir.string() + " reads its photos from images_dir " +
-                                  dataset.images_path().string() + "; import again with --images DIR)");
-    }
-    photos.push_back({name, file});
+    photos.push_back({name, dataset.images_path() / name});
   }
   return photos;
 }

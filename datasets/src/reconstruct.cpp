@@ -6,22 +6,18 @@
 #include <cstdlib>
 #include <stdexcept>
 #include <system_error>
-#include <thread>
 
 #include <fmt/format.h>
 
 #include "geomloss/sfm/colmap_io.h"
 #include "geomloss/util/output_dirs.h"
+#include "geomloss/util/parallel_for.h"
 #include "geomloss/util/subprocess.h"
 
 namespace geomloss::datasets {
 namespace {
 
 namespace fs = std::filesystem;
-
-int threads_of(int threads) {
-  return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
 
 // One COLMAP run, its output in logs/STAGE.log. The Debian build links Qt: without a display it
 // needs the offscreen platform.
@@ -77,7 +73,7 @@ ReconstructResult reconstruct(const ReconstructOptions& o, const ReconstructHook
                  sparse = work / "sparse", undistorted = work / "undistorted";
   fs::create_directories(logs);
   fs::create_directories(sparse);
-  const std::string images = fs::absolute(o.images).string(), threads = std::to_string(threads_of(o.threads));
+  const std::string images = fs::absolute(o.images).string(), threads = std::to_string(util::resolve_threads(o.threads));
 
   const std::vector<std::string> stages = {"feature_extractor", o.matcher + "_matcher", "mapper", "image_undistorter"};
   const int count = static_cast<int>(stages.size());

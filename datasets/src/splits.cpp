@@ -20,20 +20,23 @@ const std::vector<sfm::image_t>& split_ids(const Dataset& dataset, const std::st
   return ids;
 }
 
+std::vector<std::filesystem::path> missing_photos(const Dataset& dataset, const std::vector<sfm::image_t>& ids) {
+  const std::filesystem::path images = dataset.images_path();
+  std::vector<std::filesystem::path> missing;
+  for (sfm::image_t id : ids) {
+    std::filesystem::path file = images / dataset.scene.images.at(id).name;
+    if (!std::filesystem::is_regular_file(file)) missing.push_back(std::move(file));
+  }
+  return missing;
+}
+
 void require_split_photos(const Dataset& dataset, const std::string& split) {
   const std::vector<sfm::image_t>& ids = split_ids(dataset, split);
-  const std::filesystem::path images = dataset.images_path();
-  std::size_t missing = 0;
-  std::filesystem::path first;
-  for (sfm::image_t id : ids) {
-    const std::filesystem::path file = images / dataset.scene.images.at(id).name;
-    if (std::filesystem::is_regular_file(file)) continue;
-    if (missing++ == 0) first = file;
-  }
-  if (missing == 0) return;
-  throw std::invalid_argument(first.string() + ": no such image file (" + std::to_string(missing) + " of " +
-                              std::to_string(ids.size()) + " photos of the " + split + " split of " +
-                              dataset.dir.string() + " are not in its images_dir " + images.string() +
+  const std::vector<std::filesystem::path> missing = missing_photos(dataset, ids);
+  if (missing.empty()) return;
+  throw std::invalid_argument(missing.front().string() + ": no such image file (" + std::to_string(missing.size()) +
+                              " of " + std::to_string(ids.size()) + " photos of the " + split + " split of " +
+                              dataset.dir.string() + " are not in its images_dir " + dataset.images_path().string() +
                               ": import it again with --images DIR, the folder of its photos)");
 }
 

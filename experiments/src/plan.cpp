@@ -153,15 +153,15 @@ void check_iterations_of(const PlanReader& r, const Plan& plan, const PlanMethod
     r.fail(field, "'" + pm.iterations_of + "' starts from a different network (init or pretrained): equal iterations "
                   "would not be an equal budget");
   }
-  const std::string batch = plan.train_options(pm).text("batch");
-  const std::string theirs = plan.train_options(*it).text("batch");
+  const TrainOptions own = plan.train_options(pm), source = plan.train_options(*it);  // the method whose length it takes
+  const std::string batch = own.text("batch");
+  const std::string theirs = source.text("batch");
   if (batch != theirs) r.fail(field, "'" + pm.iterations_of + "' trains at batch " + theirs + ", this method at " + batch);
-  if (plan.train_options(*it).flag("two-step")) {
+  if (source.flag("two-step")) {
     r.fail(field, "'" + pm.iterations_of + "' trains in two stages: give a one-stage method");
   }
   // The plan's iterations are replaced by the run's count; nothing else may set a length.
   if (pm.train.has("iterations")) r.fail(f + ".train.iterations", "the length comes from 'iterations_of'");
-  const TrainOptions own = plan.train_options(pm);
   for (const char* other : {"epochs", "until-converged", "two-step"}) {
     if (own.has(other) && (std::string(other) == "epochs" || own.flag(other))) {
       r.fail(f, std::string("'") + other + "' (here or in the plan's train options) cannot be combined with "

@@ -3,6 +3,7 @@
 // internal message further down (such as a summary of no results).
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -21,5 +22,8 @@ const std::vector<sfm::image_t>& split_ids(const Dataset& dataset, const std::st
 // "IMAGES/a.jpg: no such image file (3 of 8 photos of the train split of DIR are not in its
 // images_dir IMAGES: import it again with --images DIR, the folder of its photos)".
 void require_split_photos(const Dataset& dataset, const std::string& split);
+
+// The photos of `ids` that are not in the dataset's images_dir, in the order of `ids`.
+std::vector<std::filesystem::path> missing_photos(const Dataset& dataset, const std::vector<sfm::image_t>& ids);
 
 }  // namespace geomloss::datasets

@@ -61,7 +61,7 @@ struct EvalInfo {
 
   // How its lengths print: "units" for a dataset of unknown units, else "m" (also when not recorded,
   // as before).
-  std::string length_unit() const { return units == "unknown" ? "units" : "m"; }
+  std::string length_unit() const { return units.empty() ? "m" : datasets::length_unit(units); }
 
   nlohmann::json to_json() const;
   // The info keys of a summary.json; FormatError naming `path` and the key when one is
