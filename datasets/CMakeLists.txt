@@ -8,6 +8,7 @@ geomloss_add_library(datasets STATIC
     src/visibility.cpp
     src/cambridge.cpp
     src/seven_scenes.cpp
+    src/depth_geometry.cpp
     src/dubrovnik.cpp
     src/importers.cpp
     src/image_files.cpp

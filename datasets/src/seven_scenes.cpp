@@ -1,5 +1,6 @@
 #include "geomloss/datasets/seven_scenes.h"
 
+#include "depth_geometry.h"
 #include "folder_metadata.h"
 
 #include <algorithm>
@@ -12,7 +13,6 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
-#include <unordered_map>
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -20,8 +20,6 @@
 
 #include "geomloss/sfm/text_io.h"
 #include "geomloss/datasets/image_files.h"
-#include "geomloss/datasets/visibility.h"
-#include "geomloss/util/parallel_for.h"
 
 namespace geomloss::datasets {
 
@@ -29,12 +27,8 @@ using sfm::Camera;
 using sfm::CameraModelId;
 using sfm::FormatError;
 using sfm::Image;
-using sfm::Point2D;
-using sfm::Point3D;
 using sfm::Scene;
 using sfm::image_t;
-using sfm::point2D_t;
-using sfm::point3D_t;
 using sfm::kInvalidImageId;
 using sfm::check_consistency;
 using sfm::parse_uint64;
@@ -64,40 +58,6 @@ int parse_sequence_folder(const std::string& name) {
   return n;
 }
 
-struct VoxelKey {
-  std::int64_t x, y, z;
-  friend bool operator==(const VoxelKey& a, const VoxelKey& b) {
-    return a.x == b.x && a.y == b.y && a.z == b.z;
-  }
-  friend bool operator<(const VoxelKey& a, const VoxelKey& b) {
-    if (a.x != b.x) return a.x < b.x;
-    if (a.y != b.y) return a.y < b.y;
-    return a.z < b.z;
-  }
-};
-
-struct VoxelKeyHash {
-  std::size_t operator()(const VoxelKey& k) const {
-    std::uint64_t h = static_cast<std::uint64_t>(k.x) * 0x9e3779b97f4a7c15ULL;
-    h ^= static_cast<std::uint64_t>(k.y) * 0xc2b2ae3d27d4eb4fULL + (h << 6) + (h >> 2);
-    h ^= static_cast<std::uint64_t>(k.z) * 0x165667b19e3779f9ULL + (h << 6) + (h >> 2);
-    return static_cast<std::size_t>(h);
-  }
-};
-
-struct VoxelAccum {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  std::uint64_t count = 0;
-  std::uint64_t rgb_sum[3] = {0, 0, 0};
-  std::uint64_t rgb_count = 0;
-};
-
-struct Sample {
-  Eigen::Vector3d g;
-  std::uint8_t rgb[3];
-  bool has_rgb;
-};
-
 struct Frame {
   std::string stem;  // "frame-000000"
   fs::path dir;      // seq folder
@@ -108,13 +68,20 @@ struct Frame {
 
 fs::path frame_file(const Frame& f, const char* suffix) { return f.dir / (f.stem + suffix); }
 
-// A 16-bit depth image of the expected size; empty Mat when the file is missing.
-cv::Mat read_depth(const fs::path& path, const SevenScenesOptions& options) {
+// A 16-bit depth image of the expected size, in metres (CV_64F: millimetres / 1000, 0 where 7-Scenes
+// marks no depth with 0 or 65535).
+cv::Mat read_depth_metres(const fs::path& path, const SevenScenesOptions& options) {
   const cv::Mat depth = decode_image(path, ImageColour::kAsStored, ImageSize{options.width, options.height});
   if (depth.type() != CV_16UC1) {
     throw FormatError(path.string(), "expected a 16-bit single-channel depth PNG (millimetres)");
   }
-  return depth;
+  cv::Mat metres(depth.rows, depth.cols, CV_64FC1);
+  for (int v = 0; v < depth.rows; ++v) {
+    const std::uint16_t* in = depth.ptr<std::uint16_t>(v);
+    double* out = metres.ptr<double>(v);
+    for (int u = 0; u < depth.cols; ++u) out[u] = depth_valid(in[u]) ? in[u] / 1000.0 : 0.0;
+  }
+  return metres;
 }
 
 // The colour image of a frame (for the points' colours); empty when the frame has none.
@@ -368,216 +335,33 @@ LabelledFrames read_frames(const fs::path& folder, const std::map<int, bool>& is
   return labelled;
 }
 
-// Every pixel_stride-th valid pixel of a frame's depth in world coordinates, with the colour of
-// its colour image when the options read colour.
-std::vector<Sample> back_project_depth(const Frame& f, const Image& image, const SevenScenesOptions& options) {
-  const cv::Mat depth = read_depth(frame_file(f, ".depth.png"), options);
-  cv::Mat colour;
-  if (options.colour) colour = read_colour(frame_file(f, ".color.png"), options);
-  const Eigen::Matrix3d r_wc = image.rotation().transpose();
-  const Eigen::Vector3d c = image.centre();
-  std::vector<Sample> s;
-  for (int v = 0; v < depth.rows; v += static_cast<int>(options.pixel_stride)) {
-    const std::uint16_t* row = depth.ptr<std::uint16_t>(v);
-    for (int u = 0; u < depth.cols; u += static_cast<int>(options.pixel_stride)) {
-      if (!depth_valid(row[u])) continue;
-      const double z = row[u] / 1000.0;
-      const Eigen::Vector3d p((u + 0.5 - options.cx) / options.fx * z,
-                              (v + 0.5 - options.cy) / options.fy * z, z);
-      Sample smp;
-      smp.g = r_wc * p + c;
-      smp.has_rgb = false;
-      if (!colour.empty()) {
-        const int cu = static_cast<int>(static_cast<long>(u) * colour.cols / depth.cols);
-        const int cv_ = static_cast<int>(static_cast<long>(v) * colour.rows / depth.rows);
-        const cv::Vec3b bgr = colour.at<cv::Vec3b>(cv_, cu);
-        smp.rgb[0] = bgr[2];
-        smp.rgb[1] = bgr[1];
-        smp.rgb[2] = bgr[0];
-        smp.has_rgb = true;
-      }
-      s.push_back(smp);
-    }
-  }
-  return s;
+// A frame's depth map: its image's pose and the options' pinhole.
+detail::DepthMap frame_depth_map(const Frame& f, const Image& image, const SevenScenesOptions& options) {
+  detail::DepthMap map;
+  map.rotation = image.rotation();
+  map.t = image.t;
+  map.fx = options.fx;
+  map.fy = options.fy;
+  map.cx = options.cx;
+  map.cy = options.cy;
+  map.width = static_cast<int>(options.width);
+  map.height = static_cast<int>(options.height);
+  const fs::path depth = frame_file(f, ".depth.png"), colour = frame_file(f, ".color.png");
+  map.read = [depth, options] { return read_depth_metres(depth, options); };
+  if (options.colour) map.read_colour = [colour, options] { return read_colour(colour, options); };
+  return map;
 }
 
-using VoxelMap = std::unordered_map<VoxelKey, VoxelAccum, VoxelKeyHash>;
-
-void add_to_voxels(const std::vector<Sample>& samples, double voxel_size, VoxelMap* voxels) {
-  for (const Sample& smp : samples) {
-    const VoxelKey key{static_cast<std::int64_t>(std::floor(smp.g.x() / voxel_size)),
-                       static_cast<std::int64_t>(std::floor(smp.g.y() / voxel_size)),
-                       static_cast<std::int64_t>(std::floor(smp.g.z() / voxel_size))};
-    VoxelAccum& a = (*voxels)[key];
-    a.sum += smp.g;
-    ++a.count;
-    if (smp.has_rgb) {
-      for (int ch = 0; ch < 3; ++ch) a.rgb_sum[ch] += smp.rgb[ch];
-      ++a.rgb_count;
-    }
-  }
-}
-
-// The geometry frames' depth, back-projected and pooled in voxels. Frames are read in parallel
-// in chunks and merged in frame order, so the sums do not depend on the thread count.
-VoxelMap pool_depth_in_voxels(const LabelledFrames& labelled, const Scene& scene, const SevenScenesOptions& options) {
-  VoxelMap voxels;
-  const std::vector<std::size_t>& geometry = labelled.geometry;
-  const std::size_t chunk = 32;
-  for (std::size_t begin = 0; begin < geometry.size(); begin += chunk) {
-    const std::size_t end = std::min(geometry.size(), begin + chunk);
-    std::vector<std::vector<Sample>> samples(end - begin);
-    util::parallel_for(end - begin, static_cast<int>(options.num_threads), [&](std::size_t k) {
-      const Frame& f = labelled.frames[geometry[begin + k]];
-      samples[k] = back_project_depth(f, scene.images.at(f.image_id), options);
-    });
-    for (const auto& frame_samples : samples) add_to_voxels(frame_samples, options.voxel_size, &voxels);
-  }
-  return voxels;
-}
-
-// A point at the sample mean of every voxel with at least min_samples samples, coloured with
-// their mean colour, ids 1, 2, ... in voxel order; *sparse_cells counts the voxels left out.
-std::vector<Point3D> voxel_points(const VoxelMap& voxels, std::size_t min_samples, std::uint64_t* sparse_cells) {
-  std::vector<std::pair<VoxelKey, const VoxelAccum*>> cells;
-  cells.reserve(voxels.size());
-  for (const auto& [key, acc] : voxels) {
-    if (acc.count < min_samples) {
-      ++*sparse_cells;
-      continue;
-    }
-    cells.emplace_back(key, &acc);
-  }
-  std::sort(cells.begin(), cells.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::vector<Point3D> points(cells.size());
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    const VoxelAccum& a = *cells[i].second;
-    Point3D& p = points[i];
-    p.id = static_cast<point3D_t>(i + 1);
-    p.xyz = a.sum / static_cast<double>(a.count);
-    if (a.rgb_count != 0) {
-      for (int ch = 0; ch < 3; ++ch) {
-        p.rgb[static_cast<std::size_t>(ch)] = static_cast<std::uint8_t>(
-            (a.rgb_sum[ch] + a.rgb_count / 2) / a.rgb_count);
-      }
-    }
-  }
-  return points;
-}
-
-struct Observation {
-  std::size_t point;  // index into the points
-  Eigen::Vector2d xy;
-};
-
-// The points (xyz) that project inside a frame's image at the depth its depth map has there,
-// within the options' depth tolerance.
-std::vector<Observation> depth_checked_observations(const Frame& f, const Image& image,
-                                                    const std::vector<Eigen::Vector3d>& xyz,
-                                                    const SevenScenesOptions& options) {
-  const cv::Mat depth = read_depth(frame_file(f, ".depth.png"), options);
-  const Eigen::Matrix3d r = image.rotation();
-  const Eigen::Vector3d t = image.t;
-  const double w = static_cast<double>(options.width), h = static_cast<double>(options.height);
-  std::vector<Observation> obs;
-  for (std::size_t i = 0; i < xyz.size(); ++i) {
-    const Eigen::Vector3d p = r * xyz[i] + t;
-    if (!(p.z() > 0)) continue;
-    const double u = options.fx * p.x() / p.z() + options.cx;
-    const double v = options.fy * p.y() / p.z() + options.cy;
-    if (!(u >= 0 && v >= 0 && u < w && v < h)) continue;
-    const int iu = std::min(static_cast<int>(u), depth.cols - 1);
-    const int iv = std::min(static_cast<int>(v), depth.rows - 1);
-    const std::uint16_t d = depth.at<std::uint16_t>(iv, iu);
-    if (!depth_valid(d)) continue;
-    if (std::abs(p.z() - d / 1000.0) > options.depth_tolerance) continue;
-    obs.push_back({i, Eigen::Vector2d(u, v)});
-  }
-  return obs;
-}
-
-// At most `cap` of an image's observations (0: all): those of the points of lowest
-// visibility_rank, in their order.
-void cap_observations(std::size_t cap, std::uint64_t seed, image_t image_id, const std::vector<Point3D>& points,
-                      std::vector<Observation>* obs) {
-  if (cap == 0 || obs->size() <= cap) return;
-  std::vector<std::pair<std::uint64_t, std::size_t>> ranked(obs->size());
-  for (std::size_t k = 0; k < obs->size(); ++k) {
-    ranked[k] = {visibility_rank(seed, image_id, points[(*obs)[k].point].id), k};
-  }
-  std::nth_element(ranked.begin(), ranked.begin() + static_cast<std::ptrdiff_t>(cap), ranked.end());
-  std::vector<std::size_t> keep(cap);
-  for (std::size_t k = 0; k < cap; ++k) keep[k] = ranked[k].second;
-  std::sort(keep.begin(), keep.end());
-  std::vector<Observation> kept;
-  kept.reserve(cap);
-  for (std::size_t k : keep) kept.push_back((*obs)[k]);
-  obs->swap(kept);
-}
-
-// Each frame's observations after the cap, and how many points it saw before it.
-struct FrameObservations {
-  std::vector<std::vector<Observation>> kept;
-  std::vector<std::size_t> visible_before_cap;
-
-  std::size_t capped_images() const {
-    std::size_t n = 0;
-    for (std::size_t fi = 0; fi < kept.size(); ++fi) {
-      if (visible_before_cap[fi] > kept[fi].size()) ++n;
-    }
-    return n;
-  }
-};
-
-// Visibility of every frame's image against its own depth map (none for a frame without depth).
-FrameObservations observe_points(const std::vector<Frame>& frames, const std::vector<Point3D>& points,
-                                 const Scene& scene, const SevenScenesOptions& options) {
-  std::vector<Eigen::Vector3d> xyz(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) xyz[i] = points[i].xyz;
-  FrameObservations out;
-  out.kept.resize(frames.size());
-  out.visible_before_cap.assign(frames.size(), 0);
-  util::parallel_for(frames.size(), static_cast<int>(options.num_threads), [&](std::size_t fi) {
-    const Frame& f = frames[fi];
-    if (!f.has_depth || xyz.empty()) return;
-    const Image& image = scene.images.at(f.image_id);
-    std::vector<Observation>& obs = out.kept[fi];
-    obs = depth_checked_observations(f, image, xyz, options);
-    out.visible_before_cap[fi] = obs.size();
-    cap_observations(options.max_observations_per_image, options.seed, image.id, points, &obs);
-  });
-  return out;
-}
-
-// The observations into the images' points2D and the points' tracks, images in id order.
-void add_observations(const std::vector<Frame>& frames, const FrameObservations& observations,
-                      std::vector<Point3D>* points, Scene* scene) {
-  for (std::size_t fi = 0; fi < frames.size(); ++fi) {
-    Image& image = scene->images.at(frames[fi].image_id);
-    for (const Observation& o : observations.kept[fi]) {
-      Point3D& point = (*points)[o.point];
-      Point2D p2;
-      p2.xy = o.xy;
-      p2.point3D_id = point.id;
-      point.track.push_back({image.id, static_cast<point2D_t>(image.points2D.size())});
-      image.points2D.push_back(p2);
-    }
-  }
-}
-
-// The points with a track into the scene, in id order; returns how many had none.
-std::uint64_t add_observed_points(std::vector<Point3D>* points, Scene* scene) {
-  std::uint64_t unobserved = 0;
-  for (Point3D& p : *points) {
-    if (p.track.empty()) {
-      ++unobserved;
-      continue;
-    }
-    const point3D_t id = p.id;
-    scene->points3D[id] = std::move(p);
-  }
-  return unobserved;
+detail::DepthGeometryOptions depth_geometry_options(const SevenScenesOptions& options) {
+  detail::DepthGeometryOptions g;
+  g.voxel_size = options.voxel_size;
+  g.pixel_stride = options.pixel_stride;
+  g.min_voxel_samples = options.min_voxel_samples;
+  g.depth_tolerance = options.depth_tolerance;
+  g.max_observations_per_image = options.max_observations_per_image;
+  g.seed = options.seed;
+  g.num_threads = options.num_threads;
+  return g;
 }
 
 std::string format_number(double v) {
@@ -631,19 +415,29 @@ ImportedScene read_seven_scenes(const fs::path& folder, const SevenScenesOptions
   scene.cameras[camera.id] = camera;
   const LabelledFrames labelled = read_frames(folder, is_test, camera.id, options, &out);
 
-  // Points from the training frames' depth, observed by every frame whose depth agrees.
-  std::uint64_t sparse_cells = 0;
-  std::vector<Point3D> points =
-      voxel_points(pool_depth_in_voxels(labelled, scene, options), options.min_voxel_samples, &sparse_cells);
-  const FrameObservations observations = observe_points(labelled.frames, points, scene, options);
-  add_observations(labelled.frames, observations, &points, &scene);
-  const std::uint64_t unobserved = add_observed_points(&points, &scene);
-  if (unobserved != 0) {
-    // Their observations were all capped away or failed the depth test.
-    meta.skipped["voxel point observed by no image"] = unobserved;
+  // Points from the training frames' depth, observed by every frame whose depth agrees: each
+  // frame's depth map is its image's own (same pose and pinhole).
+  std::vector<detail::DepthMap> maps;
+  std::vector<detail::DepthObserver> observers;
+  for (const Frame& f : labelled.frames) {
+    detail::DepthObserver o;
+    o.image_id = f.image_id;
+    if (f.has_depth) {
+      o.depth_map = maps.size();
+      maps.push_back(frame_depth_map(f, scene.images.at(f.image_id), options));
+    }
+    observers.push_back(o);
   }
-  if (sparse_cells != 0) meta.skipped["voxel with fewer samples than min_voxel_samples"] = sparse_cells;
-  note_import(options, labelled, observations.capped_images(), &meta);
+  std::vector<std::size_t> geometry;
+  for (std::size_t frame : labelled.geometry) geometry.push_back(*observers[frame].depth_map);
+  const detail::DepthGeometryCounts counts =
+      detail::add_depth_geometry(maps, geometry, observers, depth_geometry_options(options), &scene);
+  if (counts.unobserved != 0) {
+    // Their observations were all capped away or failed the depth test.
+    meta.skipped["voxel point observed by no image"] = counts.unobserved;
+  }
+  if (counts.sparse_cells != 0) meta.skipped["voxel with fewer samples than min_voxel_samples"] = counts.sparse_cells;
+  note_import(options, labelled, counts.capped_images, &meta);
   check_consistency(scene);
   return out;
 }
