@@ -1,4 +1,4 @@
-// `geomloss import --format colmap|nvm|bundler|cambridge|7scenes|dubrovnik --input PATH --out DIR`:
+// `geomloss import --format colmap|nvm|bundler|cambridge|7scenes|dubrovnik|kapture --input PATH --out DIR`:
 // reads a model or a dataset folder and writes the canonical dataset directory
 // (docs/formats.md, "Dataset directory"). The importers, the split rules and the writer live
 // in datasets/; this file maps options onto them and prints the summary.
@@ -33,6 +33,21 @@ struct ImportCliOptions {
   datasets::SevenScenesOptions seven;
   bool no_keys = false;
 
+  // A kapture's depth maps take 7-Scenes' geometry options.
+  datasets::KaptureOptions kapture_options() const {
+    datasets::KaptureOptions k;
+    k.voxel_size = seven.voxel_size;
+    k.frame_stride = seven.frame_stride;
+    k.pixel_stride = seven.pixel_stride;
+    k.min_voxel_samples = seven.min_voxel_samples;
+    k.depth_tolerance = seven.depth_tolerance;
+    k.max_observations_per_image = seven.max_observations_per_image;
+    k.seed = seven.seed;
+    k.colour = seven.colour;
+    k.num_threads = seven.num_threads;
+    return k;
+  }
+
   datasets::ImportOptions import_options() const {
     datasets::ImportOptions i;
     i.format = *datasets::parse_source_format(format);
@@ -44,6 +59,7 @@ struct ImportCliOptions {
     i.nvm_model = nvm_model;
     i.cambridge = cambridge;
     i.seven_scenes = seven;
+    i.kapture = kapture_options();
     i.dubrovnik.use_keys = !no_keys;
     i.dubrovnik.threads = seven.num_threads;
     i.threads = seven.num_threads;
@@ -58,6 +74,11 @@ void run_import(const ImportCliOptions& o) {
   write_options.overwrite = o.overwrite;
   const datasets::DatasetMetadata m = datasets::write_dataset(o.out, imported.scene, imported.split.train,
                                                     imported.split.test, imported.metadata, write_options);
+  if (!imported.image_links.empty()) {
+    datasets::link_images(fs::path(o.out) / m.images_dir, imported.image_links);
+    std::cout << fmt::format("import: {} photos linked under {}\n", imported.image_links.size(),
+                             (fs::path(o.out) / m.images_dir).string());
+  }
 
   print_dataset_summary("import", o.out, imported, m, o.details);
   if (o.images.empty()) {
@@ -84,12 +105,12 @@ void add_import_command(CLI::App& app) {
   auto o = std::make_shared<ImportCliOptions>();
   CLI::App* cmd = app.add_subcommand(
       "import", "Import a model or dataset into a geomloss dataset directory (docs/formats.md)");
-  cmd->add_option("--format", o->format, "colmap, nvm, bundler, cambridge, 7scenes or dubrovnik")
+  cmd->add_option("--format", o->format, "colmap, nvm, bundler, cambridge, 7scenes, dubrovnik or kapture")
       ->required()
-      ->check(CLI::IsMember({"colmap", "nvm", "bundler", "cambridge", "7scenes", "dubrovnik"}));
+      ->check(CLI::IsMember({"colmap", "nvm", "bundler", "cambridge", "7scenes", "dubrovnik", "kapture"}));
   cmd->add_option("--input", o->input,
-                  "COLMAP model folder, .nvm file, bundle.out, Cambridge scene folder, 7-Scenes scene folder or the "
-                  "Dubrovnik6K folder")
+                  "COLMAP model folder, .nvm file, bundle.out, Cambridge scene folder, 7-Scenes scene folder, the "
+                  "Dubrovnik6K folder, or a kapture folder (one kapture, or mapping/ and query/)")
       ->required();
   cmd->add_option("--out", o->out, "Dataset directory to write")->required();
   cmd->add_option("--images", o->images,
@@ -124,25 +145,25 @@ void add_import_command(CLI::App& app) {
   cmd->add_option("--cy", o->seven.cy, "7scenes: principal point y")->capture_default_str();
   cmd->add_option("--width", o->seven.width, "7scenes: image width")->capture_default_str();
   cmd->add_option("--height", o->seven.height, "7scenes: image height")->capture_default_str();
-  cmd->add_option("--voxel", o->seven.voxel_size, "7scenes: voxel size of the geometry (metres)")
+  cmd->add_option("--voxel", o->seven.voxel_size, "7scenes, kapture depth maps: voxel size of the geometry (metres)")
       ->capture_default_str();
-  cmd->add_option("--frame-stride", o->seven.frame_stride, "7scenes: geometry from every N-th training frame")
+  cmd->add_option("--frame-stride", o->seven.frame_stride, "7scenes, kapture depth maps: geometry from every N-th training frame")
       ->capture_default_str();
-  cmd->add_option("--pixel-stride", o->seven.pixel_stride, "7scenes: every N-th depth pixel")
+  cmd->add_option("--pixel-stride", o->seven.pixel_stride, "7scenes, kapture depth maps: every N-th depth pixel")
       ->capture_default_str();
-  cmd->add_option("--min-voxel-samples", o->seven.min_voxel_samples, "7scenes: samples a voxel needs")
+  cmd->add_option("--min-voxel-samples", o->seven.min_voxel_samples, "7scenes, kapture depth maps: samples a voxel needs")
       ->capture_default_str();
   cmd->add_option("--depth-tolerance", o->seven.depth_tolerance,
-                  "7scenes: |z - depth| for a visible point (metres)")
+                  "7scenes, kapture depth maps: |z - depth| for a visible point (metres)")
       ->capture_default_str();
   cmd->add_option("--max-observations", o->seven.max_observations_per_image,
-                  "7scenes: observations kept per image (0: all)")
+                  "7scenes, kapture depth maps: observations kept per image (0: all)")
       ->capture_default_str();
-  cmd->add_option("--seed", o->seven.seed, "7scenes: seed of the observation subsampling")
+  cmd->add_option("--seed", o->seven.seed, "7scenes, kapture depth maps: seed of the observation subsampling")
       ->capture_default_str();
-  cmd->add_flag("!--no-colour", o->seven.colour, "7scenes: do not read colour images for point colours");
+  cmd->add_flag("!--no-colour", o->seven.colour, "7scenes, kapture depth maps: do not read colour images for point colours");
   cmd->add_option("--threads", o->seven.num_threads,
-                  "Threads for 7scenes geometry, dubrovnik key files and the --images check (0: all cores)")
+                  "Threads for 7scenes and kapture depth geometry, dubrovnik key files and the --images check (0: all cores)")
       ->capture_default_str();
   // Dubrovnik 6K
   cmd->add_flag("--no-keys", o->no_keys, "dubrovnik: ignore the db/ and query/ key files");

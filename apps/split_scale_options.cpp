@@ -28,9 +28,9 @@ void SplitScaleOptions::apply(datasets::ImportOptions& i) const {
 void add_split_scale_options(CLI::App* cmd, SplitScaleOptions& o) {
   CLI::Option* test_list = cmd->add_option(
       "--test-list", o.test_list,
-      "colmap/nvm/bundler: file of test image names, lines 'name' or 'name 0 focal' (the rest train)");
+      "colmap/nvm/bundler, one kapture: file of test image names, lines 'name' or 'name 0 focal' (the rest train)");
   CLI::Option* test_every = cmd->add_option("--test-every", o.test_every,
-                                            "colmap/nvm/bundler: names sorted, every N-th from the first to test (0: none)")
+                                            "colmap/nvm/bundler, one kapture: names sorted, every N-th from the first to test (0: none)")
                                 ->capture_default_str();
   test_list->excludes(test_every);  // two ways to give the split: one, never a silent choice
   CLI::Option* scale = cmd->add_option("--scale", o.scale,

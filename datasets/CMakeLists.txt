@@ -1,5 +1,5 @@
 # The dataset directory and everything that makes one from a model or a distributed dataset:
-# the importers (COLMAP, NVM, Bundler, Cambridge Landmarks, 7-Scenes, Dubrovnik 6K), per-image visibility,
+# the importers (COLMAP, NVM, Bundler, Cambridge Landmarks, 7-Scenes, Dubrovnik 6K, kapture), per-image visibility,
 # image decoding, and photos to a dataset through the colmap program (reconstruct.h). The only module
 # under the trainers that links OpenCV (image files).
 geomloss_add_library(datasets STATIC
@@ -9,6 +9,8 @@ geomloss_add_library(datasets STATIC
     src/cambridge.cpp
     src/seven_scenes.cpp
     src/depth_geometry.cpp
+    src/kapture.cpp
+    src/kapture_text.cpp
     src/dubrovnik.cpp
     src/importers.cpp
     src/image_files.cpp

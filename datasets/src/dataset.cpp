@@ -109,16 +109,29 @@ std::string source_format_name(SourceFormat format) {
     case SourceFormat::kSevenScenes: return "7scenes";
     case SourceFormat::kDubrovnik: return "dubrovnik";
     case SourceFormat::kSynthetic: return "synthetic";
+    case SourceFormat::kKapture: return "kapture";
   }
   return "colmap";
 }
 
 std::optional<SourceFormat> parse_source_format(const std::string& name) {
   for (SourceFormat f : {SourceFormat::kColmap, SourceFormat::kNvm, SourceFormat::kBundler, SourceFormat::kCambridge,
-                         SourceFormat::kSevenScenes, SourceFormat::kDubrovnik, SourceFormat::kSynthetic}) {
+                         SourceFormat::kSevenScenes, SourceFormat::kDubrovnik, SourceFormat::kSynthetic,
+                         SourceFormat::kKapture}) {
     if (source_format_name(f) == name) return f;
   }
   return std::nullopt;
+}
+
+void link_images(const fs::path& dir, const std::vector<std::pair<std::string, fs::path>>& links) {
+  for (const auto& [name, file] : links) {
+    const fs::path link = dir / name;
+    std::error_code ec;
+    if (fs::is_symlink(link, ec) && fs::read_symlink(link, ec) == fs::absolute(file)) continue;
+    fs::create_directories(link.parent_path(), ec);
+    fs::create_symlink(fs::absolute(file), link, ec);
+    if (ec) throw std::runtime_error(link.string() + ": cannot link to " + file.string() + ": " + ec.message());
+  }
 }
 
 std::string dataset_fingerprint(const Dataset& dataset) {

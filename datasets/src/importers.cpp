@@ -148,6 +148,26 @@ ImportedScene import_bundler(const ImportOptions& o) {
   return imported;
 }
 
+// A kapture folder: mapping/ + query/ give the split, one kapture is split as a COLMAP model is.
+ImportedScene import_kapture(const ImportOptions& o) {
+  KaptureOptions k = o.kapture;
+  if (!o.images.empty()) k.images_dir = absolute_string(o.images);
+  if (!o.test_list.empty() && fs::is_directory(o.input / "mapping") && fs::is_directory(o.input / "query")) {
+    throw std::invalid_argument(o.input.string() + " holds mapping/ and query/, which give the split: --test-list is for "
+                                "a folder that is one kapture");
+  }
+  std::string split_note;
+  ImportedScene imported = read_kapture(o.input, k, [&](const sfm::Scene& scene) {
+    ImportedScene split;
+    split.scene = scene;
+    apply_split(o, &split);
+    split_note = split.metadata.notes["split"];
+    return split.split;
+  });
+  if (!split_note.empty()) imported.metadata.notes["split"] = split_note;
+  return imported;
+}
+
 }  // namespace
 
 double scale_between_cameras(const sfm::Scene& scene, const std::string& image_a, const std::string& image_b,
@@ -199,6 +219,7 @@ ImportedScene import_scene(const ImportOptions& o) {
       imported = read_dubrovnik(o.input, d);
       break;
     }
+    case SourceFormat::kKapture: imported = import_kapture(o); break;
     case SourceFormat::kSynthetic:
       throw std::invalid_argument("synthetic datasets are rendered (geomloss synth), not imported");
   }

@@ -30,10 +30,17 @@ endforeach()
 set_property(TEST datasets_reconstruct_cli_test.ReconstructCli.ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres
              APPEND PROPERTY LABELS slow)
 
+# kapture 1.0 / 1.1: the readers on the format document's examples, rigs, a real COLMAP model
+# written as kapture (realdata), depth maps against the 7-Scenes importer.
+geomloss_add_test(datasets_kapture_test SOURCES kapture_test.cpp
+                  LIBS ${DATASETS_TEST_LIBS} geomloss::synthetic opencv_core opencv_imgproc opencv_imgcodecs
+                  LABELS realdata)
+
 # Dubrovnik 6K as distributed, on a miniature copy written by the test.
 geomloss_add_test(datasets_dubrovnik_test SOURCES dubrovnik_test.cpp
                   LIBS ${DATASETS_TEST_LIBS} opencv_core opencv_imgcodecs)
-foreach(t datasets_dataset_test datasets_cambridge_test datasets_sevenscenes_test datasets_dubrovnik_test)
+foreach(t datasets_dataset_test datasets_cambridge_test datasets_sevenscenes_test datasets_dubrovnik_test
+          datasets_kapture_test)
   target_include_directories(${t} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 endforeach()
 

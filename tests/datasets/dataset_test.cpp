@@ -257,9 +257,11 @@ TEST(sfm_dataset, WriterRejectsBadSplits) {
   // Source formats are a closed set: metadata.json's names map both ways, others are none.
   EXPECT_FALSE(parse_source_format("ply").has_value());
   for (SourceFormat f : {SourceFormat::kColmap, SourceFormat::kNvm, SourceFormat::kBundler, SourceFormat::kCambridge,
-                         SourceFormat::kSevenScenes, SourceFormat::kSynthetic}) {
+                         SourceFormat::kSevenScenes, SourceFormat::kDubrovnik, SourceFormat::kSynthetic,
+                         SourceFormat::kKapture}) {
     EXPECT_EQ(parse_source_format(source_format_name(f)), f);
   }
+  EXPECT_EQ(source_format_name(SourceFormat::kKapture), "kapture");
   EXPECT_EQ(source_format_name(SourceFormat::kSevenScenes), "7scenes");
   Scene dup = scene;
   dup.images.at(13).name = "a.png";

@@ -20,6 +20,7 @@
 #error "GEOMLOSS_BINARY must name the geomloss executable"
 #endif
 #include "geomloss/testing/scenes.h"
+#include "kapture_fixtures.h"
 
 namespace geomloss::datasets {
 namespace {
@@ -128,6 +129,72 @@ TEST(sfm_import_cli, ColmapModelImportsAndReadsBack) {
                                   tmp.path());
   EXPECT_EQ(forced.exit_code, 0) << forced.err;
   EXPECT_EQ(read_dataset(out).test.size(), 2u);  // default --test-every 8: kermit000, kermit008
+}
+
+// The real kermit reconstruction written as kapture (mapping/ + query/, records_data linking the
+// real photos; then as one kapture), imported as a user would: labels equal COLMAP's, the photos
+// decode through --images' check, the split is mapping/query or --test-every's, and the summary
+// and errors say what they did.
+TEST(sfm_import_cli, KaptureOfARealModelImportsAsTheModel) {
+  REALDATA_OR_SKIP(root);
+  const fs::path model = root / "colmap-kermit" / "bin", photos = root / "bundler-kermit" / "images";
+  if (!fs::is_directory(model) || !fs::is_directory(photos)) GTEST_SKIP() << "colmap-kermit or bundler-kermit missing";
+  TempDir tmp("import_cli_kapture");
+  const Scene source = read_colmap_model(model);
+  const auto query = [](const geomloss::sfm::Image& im) { return im.id % 3 == 0; };
+  geomloss::testing::KaptureFixtureOptions o;
+  geomloss::testing::write_kapture(source, tmp.path() / "k" / "mapping", o, [&](const auto& im) { return !query(im); },
+                                   photos);
+  o.reconstruction = false;
+  geomloss::testing::write_kapture(source, tmp.path() / "k" / "query", o, query, photos);
+  const fs::path out = tmp.path() / "d";
+  CommandResult r = run_geomloss("import --format kapture --input " + quote((tmp.path() / "k").string()) + " --out " +
+                                     quote(out.string()) + " --images " + quote(photos.string()),
+                                 tmp.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("images 11 (train 8, test 3)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("mapping/ train, query/ test"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("11 listed images found in"), std::string::npos) << r.out;
+  const Dataset ds = read_dataset(out);
+  EXPECT_EQ(ds.metadata.source_format, geomloss::datasets::SourceFormat::kKapture);
+  EXPECT_EQ(ds.metadata.units, "metres");
+  for (const auto& [id, image] : source.images) {
+    const auto it = std::find_if(ds.scene.images.begin(), ds.scene.images.end(),
+                                 [&](const auto& kv) { return kv.second.name == image.name; });
+    ASSERT_NE(it, ds.scene.images.end()) << image.name;
+    EXPECT_LT((it->second.centre() - image.centre()).norm(), 1e-9) << image.name;
+    const bool in_test = std::find(ds.test.begin(), ds.test.end(), it->first) != ds.test.end();
+    EXPECT_EQ(in_test, query(image)) << image.name;
+  }
+  const CommandResult inspect = run_geomloss("inspect " + quote(out.string()), tmp.path());
+  EXPECT_NE(inspect.out.find("Units: metres"), std::string::npos) << inspect.out;
+  EXPECT_NE(inspect.out.find("Cameras: 1\n"), std::string::npos) << "mapping's and query's cam1 are one camera\n" << inspect.out;
+
+  // mapping/ and query/ give the split: a test list is refused, saying so.
+  geomloss::testing::write_file(tmp.path() / "list.txt", "kermit000.jpg\n");
+  r = run_geomloss("import --format kapture --input " + quote((tmp.path() / "k").string()) + " --out " +
+                       quote((tmp.path() / "d2").string()) + " --test-list " + quote((tmp.path() / "list.txt").string()),
+                   tmp.path());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("which give the split: --test-list is for a folder that is one kapture"), std::string::npos) << r.err;
+
+  // One kapture (the mapping part alone, all 11 images) takes --test-every as a COLMAP model does.
+  o.reconstruction = true;
+  geomloss::testing::write_kapture(source, tmp.path() / "one", o, {}, photos);
+  r = run_geomloss("import --format kapture --input " + quote((tmp.path() / "one").string()) + " --out " +
+                       quote((tmp.path() / "d3").string()) + " --test-every 4",
+                   tmp.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(read_text(tmp.path() / "d3" / "test.txt"), "kermit000.jpg\nkermit004.jpg\nkermit008.jpg\n");
+  EXPECT_EQ(read_dataset(tmp.path() / "d3").scene.points3D.size(), source.points3D.size());
+
+  // A broken line names the file and the line.
+  geomloss::testing::write_file(tmp.path() / "one" / "sensors" / "trajectories.txt", "1001, cam1, 1, 0, 0, 0, 0, 0\n");
+  r = run_geomloss("import --format kapture --input " + quote((tmp.path() / "one").string()) + " --out " +
+                       quote((tmp.path() / "d4").string()),
+                   tmp.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("trajectories.txt: line 1: expected 9 fields"), std::string::npos) << r.err;
 }
 
 // A dataset imported without test images: the commands that need them say which split of which

@@ -42,8 +42,8 @@ struct DatasetCounts {
 };
 
 // What a dataset was imported from; metadata.json names it "colmap", "nvm", "bundler",
-// "cambridge", "7scenes", "dubrovnik" or "synthetic".
-enum class SourceFormat { kColmap, kNvm, kBundler, kCambridge, kSevenScenes, kDubrovnik, kSynthetic };
+// "cambridge", "7scenes", "dubrovnik", "kapture" or "synthetic".
+enum class SourceFormat { kColmap, kNvm, kBundler, kCambridge, kSevenScenes, kDubrovnik, kSynthetic, kKapture };
 std::string source_format_name(SourceFormat format);
 // std::nullopt for any other name.
 std::optional<SourceFormat> parse_source_format(const std::string& name);
@@ -115,7 +115,15 @@ struct ImportedScene {
   // One line per skipped or suspicious item, for the import summary (e.g.
   // "dataset_train.txt: line 57: seq1/frame00001.png: centre ... is an outlier").
   std::vector<std::string> details;
+  // Photos that lie in several folders (a kapture's mapping/ and query/), each image's name and
+  // file, for link_images to gather under one images_dir; empty for every other source.
+  std::vector<std::pair<std::string, std::filesystem::path>> image_links;
 };
+
+// Makes DIR/NAME a symbolic link to FILE (absolute) for every (NAME, FILE), folders as needed; an
+// existing link to the same file is kept. std::runtime_error naming the path otherwise.
+void link_images(const std::filesystem::path& dir,
+                 const std::vector<std::pair<std::string, std::filesystem::path>>& links);
 
 // The deterministic split of formats that have none (COLMAP, NVM, Bundler): image names
 // sorted by byte value; the name at 0-based position i goes to test when i % n == 0 (every

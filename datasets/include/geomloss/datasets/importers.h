@@ -1,7 +1,7 @@
 // Every way a dataset directory is made from someone else's files (docs/formats.md): a
 // COLMAP model, a VisualSFM NVM file, a Bundler bundle.out, a Cambridge Landmarks scene folder,
-// a 7-Scenes scene folder or the Dubrovnik 6K distribution, read into an ImportedScene that
-// write_dataset writes.
+// a 7-Scenes scene folder, the Dubrovnik 6K distribution or a kapture, read into an ImportedScene
+// that write_dataset writes.
 #pragma once
 
 #include <cstddef>
@@ -12,6 +12,7 @@
 #include "geomloss/datasets/cambridge.h"
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/datasets/dubrovnik.h"
+#include "geomloss/datasets/kapture.h"
 #include "geomloss/datasets/seven_scenes.h"
 #include "geomloss/sfm/nvm_io.h"
 
@@ -21,8 +22,8 @@ struct ImportOptions {
   SourceFormat format = SourceFormat::kColmap;  // kSynthetic is not imported (geomloss synth)
   std::filesystem::path input;                  // model folder or file, or dataset folder
   std::filesystem::path images;                 // images folder; empty: the source's own
-  // COLMAP, NVM and Bundler have no split of their own: a list of test names, else every
-  // test_every-th sorted name (split_every_nth).
+  // COLMAP, NVM, Bundler and a single kapture have no split of their own: a list of test names,
+  // else every test_every-th sorted name (split_every_nth).
   std::filesystem::path test_list;
   std::size_t test_every = 8;
   std::filesystem::path bundler_list;           // empty: sfm::find_bundler_list
@@ -31,6 +32,7 @@ struct ImportOptions {
   CambridgeOptions cambridge;
   SevenScenesOptions seven_scenes;
   DubrovnikOptions dubrovnik;
+  KaptureOptions kapture;  // its depth geometry options
   int threads = 0;  // decoding the images of `images` (<= 0: all cores)
   // The model's scale, for a source without one (COLMAP, NVM, Bundler: "unknown" units): every
   // camera centre and point multiplied by `scale`, or by the factor that puts the camera centres
