@@ -1,6 +1,7 @@
 // `geomloss predict`: poses for photos that belong to no dataset (unlabelled), from a trained run,
 // written in the dataset's original frame as CSV and/or COLMAP images.txt
-// (evaluation/predictions.h), the files `geomloss eval --predictions` reads.
+// (evaluation/predictions.h), the files `geomloss eval --predictions` reads, or for benchmarks as a
+// kapture trajectories.txt or visual-localization submission lines.
 #include <algorithm>
 #include <cctype>
 #include <iostream>
@@ -11,6 +12,7 @@
 
 #include "commands.h"
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/datasets/kapture.h"
 #include "geomloss/datasets/splits.h"
 #include "geomloss/evaluation/predictions.h"
 #include "geomloss/trainers/prediction.h"
@@ -25,7 +27,7 @@ namespace tr = geomloss::trainers;
 namespace ev = geomloss::evaluation;
 
 struct PredictOptions {
-  std::string run, images, data, split, device = "cpu";
+  std::string run, images, data, split, kapture, format, visloc_names = "path", device = "cpu";
   std::vector<std::string> out;
   int batch = 1;
   int threads = 0;
@@ -63,16 +65,55 @@ std::vector<tr::PhotoFile> split_photos(const datasets::Dataset& dataset, const 
   return photos;
 }
 
-void run_predict(const PredictOptions& o) {
-  for (const std::string& out : o.out) {
-    const std::string ext = fs::path(out).extension().string();
-    if (ext != ".csv" && ext != ".txt") {
-      throw std::invalid_argument("predict: --out " + out + ": expected a .csv (CSV) or .txt (COLMAP images.txt) file");
-    }
+// The photos of a kapture's camera records (under its sensors/records_data), named by image_path.
+std::vector<tr::PhotoFile> kapture_photos(const std::vector<datasets::KaptureRecord>& records, const fs::path& kapture) {
+  std::vector<tr::PhotoFile> photos;
+  for (const datasets::KaptureRecord& r : records) photos.push_back({r.path, kapture / "sensors" / "records_data" / r.path});
+  if (photos.empty()) throw std::invalid_argument("predict: " + kapture.string() + " has no camera records");
+  return photos;
+}
+
+// A file's format: --format, else its extension (.csv CSV, .txt COLMAP images.txt).
+std::string format_of(const PredictOptions& o, const std::string& out) {
+  if (!o.format.empty()) return o.format;
+  const std::string ext = fs::path(out).extension().string();
+  if (ext == ".csv") return "csv";
+  if (ext == ".txt") return "colmap";
+  throw std::invalid_argument("predict: --out " + out +
+                              ": expected a .csv (CSV) or .txt (COLMAP images.txt) file, or give --format");
+}
+
+// World-to-camera lines of kapture's trajectories.txt, one per record posed.
+std::vector<datasets::KaptureTrajectory> kapture_trajectories(const std::vector<datasets::KaptureRecord>& records,
+                                                              const std::vector<ev::Prediction>& poses) {
+  std::vector<datasets::KaptureTrajectory> out;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    if (!poses[i].localized) continue;
+    sfm::Image image;
+    const Eigen::Vector4d q = poses[i].q.normalized();
+    image.q = {q[0], q[1], q[2], q[3]};
+    image.set_centre(poses[i].centre);
+    datasets::KaptureTrajectory t;
+    t.timestamp = records[i].timestamp;
+    t.device_id = records[i].sensor_id;
+    t.world_to_device.q = q;
+    t.world_to_device.t = image.t;
+    out.push_back(std::move(t));
   }
-  if (o.images.empty() == o.split.empty()) {
-    throw std::invalid_argument("predict: give --images DIR (a folder of photos) or --split train|test (the photos of "
-                                "a split of --data), one of the two");
+  return out;
+}
+
+void run_predict(const PredictOptions& o) {
+  const int sources = !o.images.empty() + !o.split.empty() + !o.kapture.empty();
+  if (sources != 1) {
+    throw std::invalid_argument("predict: give --images DIR (a folder of photos), --split train|test (the photos of "
+                                "a split of --data) or --kapture DIR (the camera records of a kapture), one of them");
+  }
+  for (const std::string& out : o.out) {
+    if (format_of(o, out) == "kapture" && o.kapture.empty()) {
+      throw std::invalid_argument("predict: --format kapture writes each record's timestamp and camera: pose the photos "
+                                  "of --kapture DIR");
+    }
   }
   if (o.threads > 0) torch::set_num_threads(o.threads);
   tr::LoadedRun run = tr::load_run(o.run, o.device);
@@ -83,7 +124,11 @@ void run_predict(const PredictOptions& o) {
                                 "was trained on (its frame_offset turns the network's centred poses into the model's frame)");
   }
   const Eigen::Vector3d offset = datasets::read_dataset_metadata(metadata).frame_offset;
-  const auto photos = o.split.empty() ? list_photos(o.images) : split_photos(datasets::read_dataset(data), o.split);
+  const std::vector<datasets::KaptureRecord> records =
+      o.kapture.empty() ? std::vector<datasets::KaptureRecord>() : datasets::read_kapture_camera_records(o.kapture);
+  const auto photos = !o.kapture.empty() ? kapture_photos(records, o.kapture)
+                      : o.split.empty()  ? list_photos(o.images)
+                                         : split_photos(datasets::read_dataset(data), o.split);
 
   std::unique_ptr<ProgressLine> bar;
   tr::PredictOptions po;
@@ -105,12 +150,16 @@ void run_predict(const PredictOptions& o) {
     out.push_back(std::move(e));
   }
   for (const std::string& file : o.out) {
-    if (fs::path(file).extension() == ".csv") ev::write_predictions_csv(file, out);
-    else ev::write_predictions_images_txt(file, out);
+    const std::string format = format_of(o, file);
+    if (format == "csv") ev::write_predictions_csv(file, out);
+    else if (format == "colmap") ev::write_predictions_images_txt(file, out);
+    else if (format == "visloc") ev::write_predictions_visloc(file, out, o.visloc_names == "basename");
+    else datasets::write_kapture_trajectories(file, kapture_trajectories(records, out));
   }
-  std::cout << fmt::format("predict: {} photos of {} with {}\n", out.size(),
-                           o.split.empty() ? o.images : "the " + o.split + " split of " + data.string(),
-                           run.checkpoint.string());
+  const std::string source = !o.kapture.empty() ? "the camera records of " + o.kapture
+                             : o.split.empty()  ? o.images
+                                                : "the " + o.split + " split of " + data.string();
+  std::cout << fmt::format("predict: {} photos of {} with {}\n", out.size(), source, run.checkpoint.string());
   for (const std::string& file : o.out) std::cout << "  written: " << file << "\n";
 }
 
@@ -123,15 +172,30 @@ void add_predict_command(CLI::App& app) {
   CLI::Option* images =
       cmd->add_option("--images", o->images, "Folder of photos (.png, .jpg, .jpeg; sub-folders too), named by their relative path")
           ->check(CLI::ExistingDirectory);
-  cmd->add_option("--split", o->split,
+  CLI::Option* split = cmd->add_option("--split", o->split,
                   "Instead of --images: the photos of this split of --data (from its images_dir), named as the split "
                   "names them, so `eval --predictions` scores the file as it scores a run")
       ->check(CLI::IsMember({"train", "test"}))
       ->excludes(images);
+  cmd->add_option("--kapture", o->kapture,
+                  "Instead of --images: the photos of a kapture's camera records (sensors/records_camera.txt, under "
+                  "sensors/records_data), named by their image_path; needed by --format kapture")
+      ->check(CLI::ExistingDirectory)
+      ->excludes(images)
+      ->excludes(split);
   cmd->add_option("--out", o->out,
-                  "File to write, by its extension: .csv (image,x,y,z,qw,qx,qy,qz,inference_ms) or .txt (COLMAP "
-                  "images.txt); repeatable")
+                  "File to write, in --format, else by its extension: .csv (image,x,y,z,qw,qx,qy,qz,inference_ms) or "
+                  ".txt (COLMAP images.txt); repeatable")
       ->required();
+  cmd->add_option("--format", o->format,
+                  "Format of every --out: csv, colmap (images.txt), kapture (trajectories.txt of the --kapture records: "
+                  "timestamp, camera, world to camera) or visloc (benchmark submission lines: name qw qx qy qz tx ty "
+                  "tz, world to camera); default: by each file's extension")
+      ->check(CLI::IsMember({"csv", "colmap", "kapture", "visloc"}));
+  cmd->add_option("--visloc-names", o->visloc_names,
+                  "visloc: each line's name, the photo's 'path' as named, or its 'basename' (Aachen's submissions)")
+      ->check(CLI::IsMember({"path", "basename"}))
+      ->capture_default_str();
   cmd->add_option("--data", o->data, "The dataset the run was trained on, for its frame (default: the run's --data)");
   cmd->add_option("--batch", o->batch, "Images per forward pass")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--device", o->device, "cpu, or cuda[:N] with a CUDA build of LibTorch")->capture_default_str();

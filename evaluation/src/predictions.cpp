@@ -141,6 +141,27 @@ void write_predictions_images_txt(const fs::path& file, const std::vector<Predic
   util::write_text(file, text.str());
 }
 
+void write_predictions_visloc(const fs::path& file, const std::vector<Prediction>& predictions, bool basename) {
+  std::string text;
+  for (const Prediction& p : predictions) {
+    if (!p.localized) continue;
+    const std::string name = basename ? fs::path(p.image).filename().string() : p.image;
+    if (name.empty() || name.find_first_of(" \t\r\n") != std::string::npos) {
+      throw std::invalid_argument("write_predictions_visloc: image name " + sfm::quote_field(p.image) +
+                                  " cannot be written (empty, or a blank or line break)");
+    }
+    sfm::Image image;
+    const Eigen::Vector4d q = p.q.normalized();
+    image.q = {q[0], q[1], q[2], q[3]};
+    image.set_centre(p.centre);
+    text += name;
+    for (int k = 0; k < 4; ++k) text += " " + sfm::format_double_g17(q[k]);
+    for (int k = 0; k < 3; ++k) text += " " + sfm::format_double_g17(image.t[k]);
+    text += "\n";
+  }
+  util::write_text(file, text);
+}
+
 SplitPredictions predictions_for_split(const datasets::Dataset& dataset, const std::string& split,
                                        const fs::path& file, bool ignore_extra) {
   const std::vector<sfm::image_t>& ids = datasets::split_ids(dataset, split);

@@ -1,6 +1,9 @@
 // `geomloss train` as a user runs it: --help, a short run's files, the refusal to overwrite a
 // run, --resume, and readable errors.
+#include <algorithm>
 #include <array>
+#include <map>
+#include <set>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -17,6 +20,8 @@
 #include "geomloss/trainers/train_option_table.h"
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/testing/files.h"
+#include "geomloss/datasets/kapture.h"
+#include "../datasets/kapture_fixtures.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -237,6 +242,108 @@ TEST(TrainCli, ShortRunResumeAndErrors) {
   r = run(common + "x --loss magic --iterations 2");
   EXPECT_NE(r.status, 0);
   EXPECT_THAT(r.output, HasSubstr("--loss"));
+}
+
+// A kapture round trip: a dataset written as mapping/ + query/ kaptures (its photos through
+// records_data links), imported with `import --format kapture`, its query records posed by a
+// run as a kapture trajectories.txt and as visloc submission lines: every pose equals the CSV
+// `predict --split test` writes for the same photos, and the CSV scores on the imported dataset.
+TEST(TrainCli, KaptureQueriesArePosedAsKaptureTrajectoriesAndVislocLines) {
+  TempDir tmp("train_cli_kapture");
+  const auto data = tmp.path() / "data";
+  testing::write_small_street(data, 16, 4, 64, 48);
+  const auto out = tmp.path() / "run";
+  Result r = run("train --data " + data.string() + " --out " + out.string() +
+                 " --backbone compact --batch 4 --resize 40 --crop 32 --iterations 2 --loss sigma --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+
+  const datasets::Dataset d = datasets::read_dataset(data);
+  std::set<std::string> test;
+  for (auto id : d.test) test.insert(d.scene.images.at(id).name);
+  const auto k = tmp.path() / "kapture";
+  geomloss::testing::KaptureFixtureOptions o;
+  geomloss::testing::write_kapture(d.scene, k / "mapping", o, [&](const sfm::Image& im) { return !test.count(im.name); },
+                                   d.images_path());
+  o.reconstruction = false;
+  geomloss::testing::write_kapture(d.scene, k / "query", o, [&](const sfm::Image& im) { return test.count(im.name) != 0; },
+                                   d.images_path());
+  const auto imported = tmp.path() / "imported";
+  r = run("import --format kapture --input " + k.string() + " --out " + imported.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("mapping/ train, query/ test"));
+
+  const auto csv = tmp.path() / "test.csv", traj = tmp.path() / "trajectories.txt", visloc = tmp.path() / "visloc.txt";
+  ASSERT_EQ(run("predict --run " + out.string() + " --split test --out " + csv.string() + " --quiet").status, 0);
+  r = run("predict --run " + out.string() + " --kapture " + (k / "query").string() + " --format kapture --out " +
+          traj.string() + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("4 photos of the camera records of"));
+  ASSERT_EQ(run("predict --run " + out.string() + " --kapture " + (k / "query").string() + " --format visloc --out " +
+                visloc.string() + " --quiet")
+                .status,
+            0);
+  // The CSV's poses, world to camera.
+  std::map<std::string, sfm::Image> want;
+  {
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string field; std::getline(ss, field, ',');) f.push_back(field);
+      sfm::Image im;
+      im.q = {std::stod(f[4]), std::stod(f[5]), std::stod(f[6]), std::stod(f[7])};
+      im.set_centre(Eigen::Vector3d(std::stod(f[1]), std::stod(f[2]), std::stod(f[3])));
+      want[f[0]] = im;
+    }
+  }
+  ASSERT_EQ(want.size(), 4u);
+  std::ifstream records_in(k / "query" / "sensors" / "records_camera.txt");
+  const auto records = datasets::read_kapture_records(records_in, "records_camera.txt");
+  std::ifstream traj_in(traj);
+  const auto poses = datasets::read_kapture_trajectories(traj_in, traj.string());
+  ASSERT_EQ(poses.size(), records.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    EXPECT_EQ(poses[i].timestamp, records[i].timestamp);
+    EXPECT_EQ(poses[i].device_id, records[i].sensor_id);
+    const sfm::Image& w = want.at(records[i].path);
+    const Eigen::Vector4d q(w.q[0], w.q[1], w.q[2], w.q[3]);
+    EXPECT_LT(std::min((poses[i].world_to_device.q - q.normalized()).norm(), (poses[i].world_to_device.q + q.normalized()).norm()), 1e-12);
+    EXPECT_LT((poses[i].world_to_device.t - w.t).norm(), 1e-9) << records[i].path;
+  }
+  std::ifstream visloc_in(visloc);
+  std::size_t lines = 0;
+  for (std::string name; visloc_in >> name; ++lines) {
+    double v[7];
+    for (double& x : v) visloc_in >> x;
+    ASSERT_TRUE(want.count(name)) << name;
+    const Eigen::Vector4d q(v[0], v[1], v[2], v[3]);
+    EXPECT_NEAR(q.norm(), 1, 1e-15);
+    EXPECT_LT((Eigen::Vector3d(v[4], v[5], v[6]) - want.at(name).t).norm(), 1e-9) << name;
+  }
+  EXPECT_EQ(lines, 4u);
+  // --visloc-names basename: the file names alone (Aachen's submissions).
+  ASSERT_EQ(run("predict --run " + out.string() + " --kapture " + (k / "query").string() +
+                " --format visloc --visloc-names basename --out " + visloc.string() + " --quiet")
+                .status,
+            0);
+  std::ifstream base_in(visloc);
+  for (std::string line; std::getline(base_in, line);) {
+    const std::string name = line.substr(0, line.find(' '));
+    EXPECT_EQ(name.find('/'), std::string::npos) << line;
+    EXPECT_TRUE(std::any_of(want.begin(), want.end(), [&](const auto& kv) {
+      return std::filesystem::path(kv.first).filename() == name;
+    })) << line;
+  }
+
+  // The predictions score on the imported dataset as on the original.
+  r = run("eval --data " + imported.string() + " --predictions " + csv.string() + " --method sigma --out " +
+          (tmp.path() / "scored").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run("predict --run " + out.string() + " --split test --format kapture --out " + traj.string());
+  EXPECT_NE(r.status, 0);
+  EXPECT_THAT(r.output, HasSubstr("--format kapture writes each record's timestamp and camera"));
 }
 
 // The data-parallel options refuse what cannot work before anything starts, saying why.

@@ -36,6 +36,13 @@ void write_predictions_csv(const std::filesystem::path& file, const std::vector<
 // std::invalid_argument for a name images.txt cannot hold (empty, a blank or a line break).
 void write_predictions_images_txt(const std::filesystem::path& file, const std::vector<Prediction>& predictions);
 
+// The visual-localization benchmarks' submission lines (visuallocalization.net): "NAME qw qx qy qz
+// tx ty tz", world to camera, q normalised, %.17g; NAME the prediction's image name, or its last
+// path component with `basename`. Images without a pose are left out. std::invalid_argument for a
+// name that a line cannot hold (empty, a blank or a line break).
+void write_predictions_visloc(const std::filesystem::path& file, const std::vector<Prediction>& predictions,
+                              bool basename = false);
+
 struct SplitPredictions {
   std::vector<Prediction> predictions;  // one per image of the split, in the split's order
   std::vector<std::string> missing;     // split images the file has no line for (no pose)
