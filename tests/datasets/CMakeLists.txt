@@ -13,21 +13,26 @@ geomloss_add_test(datasets_import_cli_test SOURCES import_cli_test.cpp LIBS ${DA
                   LABELS realdata)
 target_compile_definitions(datasets_import_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(datasets_import_cli_test geomloss)
-# `geomloss reconstruct` with the real colmap on real photos: photos-et (9 photos, seconds) and
-# photos-fountain-p11 (11 photos at 3072 x 2048 against LIDAR-registered cameras: slow).
+# `geomloss reconstruct` with the real colmap on real photos: photos-et (9 photos, seconds),
+# photos-fountain-p11 (11 photos at 3072 x 2048 against LIDAR-registered cameras: slow) and
+# photos-templering (47 photos against calibrated gantry cameras: slow).
 add_executable(datasets_reconstruct_cli_test reconstruct_cli_test.cpp)
-target_link_libraries(datasets_reconstruct_cli_test PRIVATE ${DATASETS_TEST_LIBS} GTest::gtest GTest::gtest_main)
+target_link_libraries(datasets_reconstruct_cli_test PRIVATE ${DATASETS_TEST_LIBS} opencv_core opencv_imgcodecs
+                      GTest::gtest GTest::gtest_main)
+target_include_directories(datasets_reconstruct_cli_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(datasets_reconstruct_cli_test PRIVATE ${GEOMLOSS_WARNING_FLAGS})
 target_compile_definitions(datasets_reconstruct_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(datasets_reconstruct_cli_test geomloss)
 foreach(case PhotosBecomeTheUndistortedModelsDataset WithoutColmapTheErrorSaysHowToGetIt
-             ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres)
+             ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres
+             GantryCamerasOfTheTempleRingAreMatchedToAMillimetreScale)
   add_test(NAME datasets_reconstruct_cli_test.ReconstructCli.${case}
            COMMAND datasets_reconstruct_cli_test --gtest_filter=ReconstructCli.${case})
   set_tests_properties(datasets_reconstruct_cli_test.ReconstructCli.${case}
     PROPERTIES LABELS "realdata;colmap" TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endforeach()
 set_property(TEST datasets_reconstruct_cli_test.ReconstructCli.ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres
+                  datasets_reconstruct_cli_test.ReconstructCli.GantryCamerasOfTheTempleRingAreMatchedToAMillimetreScale
              APPEND PROPERTY LABELS slow)
 
 # kapture 1.0 / 1.1: the readers on the format document's examples, rigs, a real COLMAP model

@@ -2,7 +2,9 @@
 // unset or when colmap is not on PATH): the dataset it writes is COLMAP's undistorted model
 // (labels equal its poses), its logs are kept, and on photos-fountain-p11, whose cameras were
 // registered to a LIDAR scan, --scale-from on the two ground-truth cameras farthest apart puts
-// every reconstructed centre within 5 cm of the truth after a rigid alignment (no scale fitted).
+// every reconstructed centre within 5 cm of the truth after a rigid alignment (no scale fitted);
+// on photos-templering, 47 views on a ring around a small model from a calibrated gantry (31 of
+// them upside down), the same holds for centres and rotations at the gantry's millimetre scale.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -13,6 +15,9 @@
 #include <string>
 
 #include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <iostream>
 
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/sfm/colmap_io.h"
@@ -133,6 +138,102 @@ TEST(ReconstructCli, ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres) {
     const Eigen::Vector3d moved = rigid.topLeftCorner<3, 3>() * ours.col(i) + rigid.topRightCorner<3, 1>();
     EXPECT_LT((moved - theirs.col(i)).norm(), 0.05) << names[static_cast<std::size_t>(i)];
   }
+}
+
+struct GantryCamera {
+  Eigen::Matrix3d r;  // world to camera
+  Eigen::Vector3d c;  // centre
+};
+
+// photos-templering's templeR_par.txt: a count, then "name k11..k33 r11..r33 t1 t2 t3" per view
+// with P = K [R | t].
+std::map<std::string, GantryCamera> read_gantry(const fs::path& file) {
+  std::ifstream in(file);
+  std::size_t n = 0;
+  in >> n;
+  std::map<std::string, GantryCamera> cameras;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::string name;
+    double k[9], r[9], t[3];
+    in >> name;
+    for (double& v : k) in >> v;
+    for (double& v : r) in >> v;
+    for (double& v : t) in >> v;
+    GantryCamera g;
+    g.r = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r);
+    g.c = -g.r.transpose() * Eigen::Vector3d(t[0], t[1], t[2]);
+    cameras[name] = g;
+  }
+  if (!in || cameras.size() != n) ADD_FAILURE() << file << ": expected " << n << " cameras";
+  return cameras;
+}
+
+// Bars from a run of Debian's COLMAP 3.8 here (the test prints what it measures): 47 of 47
+// registered, worst centre 4.97 mm and worst rotation 1.13 degrees from the gantry's, after a
+// rigid alignment at the scale --scale-from gave (84 s on 2 cores).
+constexpr std::size_t kTempleMinRegistered = 44;
+constexpr double kTempleCentreM = 0.02, kTempleAngleDeg = 2;
+
+TEST(ReconstructCli, GantryCamerasOfTheTempleRingAreMatchedToAMillimetreScale) {
+  PHOTOS_OR_SKIP(set, "photos-templering");
+  const auto truth = read_gantry(set / "templeRing" / "templeR_par.txt");
+  std::string a, b;
+  double widest = 0;
+  for (const auto& [na, ca] : truth) {
+    for (const auto& [nb, cb] : truth) {
+      if ((ca.c - cb.c).norm() > widest) widest = (ca.c - cb.c).norm(), a = na, b = nb;
+    }
+  }
+  TempDir tmp("reconstruct_templering");
+  const fs::path out = tmp.path() / "temple";
+  // The folder holds README.txt and the par files beside the photos: reconstruct takes the images.
+  // templeR0032..0047 (the positive latitudes, restored from a copy that had turned every photo)
+  // are stored rotated 180 degrees from their calibration: COLMAP's rotation of each differs from
+  // the gantry's by 179.93 to 179.99 degrees about its optical axis, the other 31 agree. They are
+  // turned back here, so the bar holds the gantry's truth for every view (their centres do not
+  // depend on it).
+  fs::create_directories(tmp.path() / "photos");
+  for (const auto& [name, camera] : truth) {
+    const int index = std::stoi(name.substr(std::string("templeR").size(), 4));
+    if (index < 32) {
+      fs::create_symlink(set / "templeRing" / name, tmp.path() / "photos" / name);
+      continue;
+    }
+    cv::Mat photo = cv::imread((set / "templeRing" / name).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(photo.empty()) << name;
+    cv::rotate(photo, photo, cv::ROTATE_180);
+    ASSERT_TRUE(cv::imwrite((tmp.path() / "photos" / name).string(), photo)) << name;
+  }
+  const auto r = geomloss("reconstruct --images " + (tmp.path() / "photos").string() + " --out " + out.string() +
+                          " --scale-from " + a + " " + b + " " + std::to_string(widest));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Dataset d = read_dataset(out);
+  EXPECT_GE(d.scene.images.size(), kTempleMinRegistered) << r.output;
+  Eigen::Matrix3Xd ours(3, static_cast<Eigen::Index>(d.scene.images.size())), theirs = ours;
+  std::vector<const sfm::Image*> images;
+  for (const auto& [id, image] : d.scene.images) {
+    ASSERT_TRUE(truth.count(image.name)) << image.name;
+    ours.col(static_cast<Eigen::Index>(images.size())) = image.centre();
+    theirs.col(static_cast<Eigen::Index>(images.size())) = truth.at(image.name).c;
+    images.push_back(&image);
+  }
+  const Eigen::Matrix4d rigid = Eigen::umeyama(ours, theirs, /*with_scaling=*/false);
+  const Eigen::Matrix3d align = rigid.topLeftCorner<3, 3>();
+  double worst_centre = 0, worst_angle = 0;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const auto col = static_cast<Eigen::Index>(i);
+    const double dc = (align * ours.col(col) + rigid.topRightCorner<3, 1>() - theirs.col(col)).norm();
+    // Our world-to-camera after the alignment (x_ours = A^T (x_theirs - t)) against the gantry's.
+    const Eigen::Matrix3d r_ours = images[i]->rotation() * align.transpose();
+    const Eigen::AngleAxisd error(r_ours * truth.at(images[i]->name).r.transpose());
+    const double da = error.angle() * 180 / M_PI;
+    worst_centre = std::max(worst_centre, dc);
+    worst_angle = std::max(worst_angle, da);
+    EXPECT_LT(dc, kTempleCentreM) << images[i]->name;
+    EXPECT_LT(da, kTempleAngleDeg) << images[i]->name;
+  }
+  std::cout << "templering: " << images.size() << " of " << truth.size() << " registered; worst centre " << worst_centre * 1000
+            << " mm, worst rotation " << worst_angle << " deg\n";
 }
 
 }  // namespace
