@@ -9,11 +9,35 @@
 #include "geomloss/trainers/pretraining.h"
 #include "progress.h"
 #include "torch_commands.h"
+#include "train_options.h"
 
 namespace geomloss::apps {
+namespace {
+
+namespace tr = geomloss::trainers;
+
+// The settings pretrain shares with train, copied either way (the fields have the same names).
+template <typename From, typename To>
+void copy_shared_settings(const From& from, To& to) {
+  to.backbone = from.backbone;
+  to.iterations = from.iterations;
+  to.batch = from.batch;
+  to.lr = from.lr;
+  to.resize = from.resize;
+  to.crop = from.crop;
+  to.seed = from.seed;
+  to.threads = from.threads;
+  to.workers = from.workers;
+}
+
+}  // namespace
 
 void add_pretrain_command(CLI::App& app) {
   auto s = std::make_shared<trainers::PretrainSettings>();
+  // Every option but --data, --out and --quiet is train's, from its option table (flag, type,
+  // check, help), with pretrain's defaults; --iterations counts over all the datasets.
+  auto given = std::make_shared<tr::TrainSettings>();
+  copy_shared_settings(*s, *given);
   auto datasets = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
   auto quiet = std::make_shared<bool>(false);
@@ -24,21 +48,14 @@ void add_pretrain_command(CLI::App& app) {
       ->required();
   cmd->add_option("--out", *out, "Weights file to write (the format of scripts/export_torchvision_weights.py)")
       ->required();
-  cmd->add_option("--backbone", s->backbone, "googlenet, resnet18, resnet34 or compact")
-      ->check(CLI::IsMember({"googlenet", "resnet18", "resnet34", "compact"}))
-      ->capture_default_str();
-  cmd->add_option("--iterations", s->iterations, "Iterations in all, over the datasets in turn")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  cmd->add_option("--batch", s->batch, "Images per batch")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--lr", s->lr, "Adam learning rate")->check(CLI::PositiveNumber)->capture_default_str();
-  cmd->add_option("--resize", s->resize, "Shortest image side after resizing")->capture_default_str();
-  cmd->add_option("--crop", s->crop, "Square crop size")->capture_default_str();
-  cmd->add_option("--seed", s->seed, "Seed of the weights, the batch order and the crops")->capture_default_str();
-  cmd->add_option("--threads", s->threads, "Threads for the network (0: all cores)")->capture_default_str();
-  cmd->add_option("--workers", s->workers, "Image decoding threads")->capture_default_str();
+  for (const std::string& name : tr::pretrain_option_names()) {
+    if (name == "data" || name == "out" || name == "quiet") continue;
+    CLI::Option* option = add_train_option(cmd, *given, *tr::find_train_option(name));
+    if (name == "iterations") option->description("Iterations in all, over the datasets in turn")->capture_default_str();
+  }
   cmd->add_flag("--quiet", *quiet, "No progress line");
-  cmd->callback([s, datasets, out, quiet] {
+  cmd->callback([s, given, datasets, out, quiet] {
+    copy_shared_settings(*given, *s);
     s->datasets.assign(datasets->begin(), datasets->end());
     s->out = *out;
     std::unique_ptr<ProgressLine> bar;

@@ -17,6 +17,7 @@
 
 #include "trainer_test_support.h"
 #include "geomloss/testing/command.h"
+#include "geomloss/trainers/pretraining.h"
 #include "geomloss/trainers/train_option_table.h"
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/testing/files.h"
@@ -79,6 +80,29 @@ TEST(TrainCli, TheOptionListOfPlansIsTheHelpsList) {
 // The same for `geomloss pretrain`, whose list the plans check pretraining jobs against.
 TEST(TrainCli, ThePretrainOptionListOfPlansIsTheHelpsList) {
   EXPECT_EQ(help_option_names("pretrain"), geomloss::trainers::pretrain_option_names());
+}
+
+// pretrain's options are train's table entries (help and checks) with pretrain's own defaults.
+TEST(TrainCli, PretrainTakesTrainsOptionsWithItsOwnDefaults) {
+  const Result help = run("pretrain --help");
+  ASSERT_EQ(help.status, 0) << help.output;
+  const trainers::PretrainSettings defaults;
+  for (const std::string name : {"backbone", "batch", "lr", "resize", "crop", "seed", "threads", "workers"}) {
+    const trainers::TrainOption* o = trainers::find_train_option(name);
+    ASSERT_NE(o, nullptr) << name;
+    EXPECT_THAT(help.output, HasSubstr(o->help.substr(0, 30))) << name;
+  }
+  for (const std::string& shown : std::vector<std::string>{"=" + defaults.backbone, "=" + std::to_string(defaults.batch), "=0.001",
+                                   "=" + std::to_string(defaults.iterations), "=" + std::to_string(defaults.resize),
+                                   "=" + std::to_string(defaults.crop)}) {
+    EXPECT_THAT(help.output, HasSubstr(shown));
+  }
+  // The table's checks: a crop below its range and a backbone not in the list are refused.
+  for (const char* bad : {" --crop 8", " --backbone vgg16", " --workers 0"}) {
+    const Result r = run(std::string("pretrain --data nowhere --out w.pt") + bad);
+    EXPECT_NE(r.status, 0) << bad;
+    EXPECT_THAT(r.output, Not(HasSubstr("nowhere"))) << bad << ": refused before reading the data";
+  }
 }
 
 TEST(TrainCli, ATruncatedJpegStopsTrainingNamingTheFile) {
