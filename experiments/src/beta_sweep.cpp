@@ -13,6 +13,20 @@ namespace geomloss::experiments {
 namespace fs = std::filesystem;
 namespace ev = geomloss::evaluation;
 
+std::string BetaSweepFolders::tag(double beta) { return fmt::format("beta-{:g}", beta); }
+fs::path BetaSweepFolders::run(double beta) const { return root / "runs" / tag(beta); }
+fs::path BetaSweepFolders::eval(double beta) const { return root / "evals" / tag(beta); }
+
+BetaSweepPoints read_beta_sweep_points(const BetaSweepFolders& folders, const std::vector<double>& betas) {
+  BetaSweepPoints out;
+  for (double beta : betas) {
+    const ev::EvalRecord e = ev::read_eval_dir(folders.eval(beta));
+    out.unit = e.info.length_unit();
+    out.points.emplace_back(beta, ev::summarize(e.results));
+  }
+  return out;
+}
+
 std::vector<double> parse_betas(const std::string& text) {
   std::vector<double> out;
   std::stringstream ss(text);
@@ -58,12 +72,11 @@ BetaSweepResult run_beta_sweep(const BetaSweepOptions& o) {
     }
   }
   StepRunner steps(o.geomloss, o.force);
-  const fs::path& root = o.out;
+  const BetaSweepFolders at{o.out};
   const std::string data = o.data.string();
-  BetaSweepResult result;
   for (double beta : o.betas) {
-    const std::string tag = fmt::format("beta-{:g}", beta);
-    const fs::path run = root / "runs" / tag, eval = root / "evals" / tag;
+    const std::string tag = BetaSweepFolders::tag(beta);
+    const fs::path run = at.run(beta), eval = at.eval(beta);
     std::vector<std::string> train = {"train", "--data", data, "--out", run.string(), "--loss", "beta", "--beta",
                                       fmt::format("{:g}", beta)};
     train.insert(train.end(), o.train_args.begin(), o.train_args.end());
@@ -72,11 +85,12 @@ BetaSweepResult run_beta_sweep(const BetaSweepOptions& o) {
     evaluate.insert(evaluate.end(), eval_args.begin(), eval_args.end());
     evaluate.push_back("--quiet");
     steps.run("eval " + tag, evaluate, eval, eval / "summary.json");
-    const ev::EvalRecord e = ev::read_eval_dir(eval);
-    result.unit = e.info.length_unit();  // the dataset's, as its evaluations record it
-    result.points.emplace_back(beta, ev::summarize(e.results));
   }
-  result.plot = ev::plot_beta_sweep(result.points, "median error against beta", root / "beta_sweep", {}, result.unit);
+  BetaSweepPoints read = read_beta_sweep_points(at, o.betas);
+  BetaSweepResult result;
+  result.points = std::move(read.points);
+  result.unit = read.unit;
+  result.plot = ev::plot_beta_sweep(result.points, "median error against beta", o.out / "beta_sweep", {}, result.unit);
   return result;
 }
 

@@ -119,9 +119,7 @@ struct ExperimentReport {
       }
     }
     if (plan.figure2) {
-      for (double beta : plan.figure2->betas) {
-        figure2_points.emplace_back(beta, ev::summarize(ev::read_eval_dir(at.figure2_eval(beta)).results));
-      }
+      figure2_points = read_beta_sweep_points(at.figure2(), plan.figure2->betas).points;
     }
 
   }

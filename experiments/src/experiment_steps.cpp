@@ -51,10 +51,7 @@ fs::path ExperimentLayout::eval(const std::string& dataset, const PlanMethod& m,
 fs::path ExperimentLayout::train_eval(const std::string& dataset, const PlanMethod& m, std::uint64_t seed) const {
   return root / "evals-train" / dataset / seed_folder(seed) / m.name;
 }
-fs::path ExperimentLayout::figure2_run(double beta) const { return root / "figure2" / "runs" / fmt::format("beta-{:g}", beta); }
-fs::path ExperimentLayout::figure2_eval(double beta) const {
-  return root / "figure2" / "evals" / fmt::format("beta-{:g}", beta);
-}
+BetaSweepFolders ExperimentLayout::figure2() const { return {root / "figure2"}; }
 
 fs::path dataset_dir(const PlanDataset& d, const ExperimentLayout& at) {
   return d.dir ? fs::absolute(*d.dir).lexically_normal() : at.data(d.name);
@@ -167,8 +164,8 @@ std::vector<ExperimentStep> experiment_steps(const Plan& plan, const ExperimentL
     const std::string data_dir = dataset_dir(*d, at).string();
     const TrainOptions options = plan.train.merged(f.train);
     for (double beta : f.betas) {
-      const std::string tag = fmt::format("beta-{:g}", beta);
-      const fs::path run = at.figure2_run(beta), eval = at.figure2_eval(beta);
+      const std::string tag = BetaSweepFolders::tag(beta);
+      const fs::path run = at.figure2().run(beta), eval = at.figure2().eval(beta);
       // The sweep's beta last, wherever the plan's options had one.
       TrainOptions with_beta = options;
       with_beta.erase("beta");

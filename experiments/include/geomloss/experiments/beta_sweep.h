@@ -13,6 +13,24 @@
 
 namespace geomloss::experiments {
 
+// Where a beta sweep's runs and evaluations go, for `sweep-beta` and a plan's Figure 2 alike:
+// ROOT/runs/beta-B and ROOT/evals/beta-B (B as %g). Their step command lines differ (each is its
+// own cache key: the order of options is part of it), their folders and points do not.
+struct BetaSweepFolders {
+  std::filesystem::path root;
+  static std::string tag(double beta);  // "beta-500"
+  std::filesystem::path run(double beta) const;
+  std::filesystem::path eval(double beta) const;
+};
+
+// The summary of each beta's evaluation, in the order of betas, and the dataset's length unit as
+// the evaluations record it (what the errors-against-beta plot draws).
+struct BetaSweepPoints {
+  std::vector<std::pair<double, evaluation::EvalSummary>> points;
+  std::string unit = "m";
+};
+BetaSweepPoints read_beta_sweep_points(const BetaSweepFolders& folders, const std::vector<double>& betas);
+
 // "100,250,500" -> {100, 250, 500}; std::invalid_argument naming the item that is not a
 // positive number.
 std::vector<double> parse_betas(const std::string& text);

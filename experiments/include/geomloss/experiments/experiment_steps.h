@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "geomloss/experiments/beta_sweep.h"
 #include "geomloss/experiments/plan.h"
 #include "geomloss/experiments/step_runner.h"
 
@@ -24,8 +25,8 @@ struct ExperimentLayout {
   std::filesystem::path eval(const std::string& dataset, const PlanMethod& m, std::uint64_t seed) const;
   // A trained method's evaluation on its training images (Plan::splits "train").
   std::filesystem::path train_eval(const std::string& dataset, const PlanMethod& m, std::uint64_t seed) const;
-  std::filesystem::path figure2_run(double beta) const;
-  std::filesystem::path figure2_eval(double beta) const;
+  // Figure 2's beta sweep: ROOT/figure2/runs/beta-B and ROOT/figure2/evals/beta-B.
+  BetaSweepFolders figure2() const;
 };
 
 // A dataset's directory: the plan's own, or where its synthesis step renders it.
