@@ -45,7 +45,7 @@ evaluation::EvalInfo mean_pose_info(const datasets::Dataset& dataset, const std:
                                     const std::string& split) {
   return {"mean-pose", "mean training pose", scene, split, true,
           {{"dataset_dir", std::filesystem::absolute(dataset.dir).string()}, {"predictor", "mean training pose"}},
-          datasets::dataset_fingerprint(dataset)};
+          datasets::dataset_fingerprint(dataset), dataset.metadata.units};
 }
 
 RetrievalRun run_retrieval(const datasets::Dataset& dataset, const std::string& split,
@@ -85,7 +85,7 @@ RetrievalRun run_retrieval(const datasets::Dataset& dataset, const std::string& 
 evaluation::EvalInfo retrieval_info(const datasets::Dataset& dataset, const std::string& scene,
                                     const std::string& split, const nlohmann::json& settings) {
   return {"retrieval", "image retrieval (nearest training image)", scene, split, true, settings,
-          datasets::dataset_fingerprint(dataset)};
+          datasets::dataset_fingerprint(dataset), dataset.metadata.units};
 }
 
 MapSource parse_map_source(const std::string& name) {
@@ -254,7 +254,7 @@ BaselineRun run_baseline(const datasets::Dataset& dataset, const std::string& sp
 evaluation::EvalInfo baseline_info(const datasets::Dataset& dataset, const std::string& scene,
                                    const std::string& split, const nlohmann::json& settings) {
   return {"baseline", "Active Search-style (SIFT + P3P)", scene, split, true, settings,
-          datasets::dataset_fingerprint(dataset)};
+          datasets::dataset_fingerprint(dataset), dataset.metadata.units};
 }
 
 }  // namespace geomloss::experiments

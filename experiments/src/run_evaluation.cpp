@@ -71,7 +71,7 @@ RunEvaluation evaluate_run(const std::filesystem::path& run_or_checkpoint, const
   settings["run_status"] = out.run_status;
   settings["eval_batch"] = options.batch;
   settings["eval_device"] = options.device;
-  out.info = {m.method, m.label, scene, options.split, converged, std::move(settings), fingerprint};
+  out.info = {m.method, m.label, scene, options.split, converged, std::move(settings), fingerprint, ""};  // units: write_eval_dir's
   return out;
 }
 

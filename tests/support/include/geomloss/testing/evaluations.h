@@ -103,7 +103,7 @@ inline Prediction prediction_for(const datasets::Dataset& dataset, const std::st
 inline EvalInfo make_info(const std::string& method, const std::string& label,
                           const std::string& scene = "fixture", bool converged = true,
                           nlohmann::json settings = nlohmann::json::object()) {
-  return {method, label, scene, "test", converged, std::move(settings), ""};
+  return {method, label, scene, "test", converged, std::move(settings), "", ""};  // fingerprint and units: write_eval_dir's
 }
 
 }  // namespace geomloss::evaluation::testing
