@@ -30,7 +30,7 @@ target_include_directories(geomloss_fuzz_common INTERFACE ${CMAKE_CURRENT_SOURCE
 
 # The SfM format readers link sfm/ alone (no OpenCV); the dataset readers link datasets/.
 set(GEOMLOSS_SFM_FUZZERS colmap_text colmap_binary nvm bundler lowe_keys)
-set(GEOMLOSS_DATASETS_FUZZERS cambridge_labels seven_scenes dataset_metadata)
+set(GEOMLOSS_DATASETS_FUZZERS cambridge_labels seven_scenes dataset_metadata kapture)
 set(GEOMLOSS_FUZZERS ${GEOMLOSS_SFM_FUZZERS} ${GEOMLOSS_DATASETS_FUZZERS})
 foreach(name ${GEOMLOSS_FUZZERS})
   set(library geomloss::sfm)

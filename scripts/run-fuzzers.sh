@@ -17,7 +17,7 @@ shift || true
 BUILD_DIR="${BUILD_DIR:-$ROOT/build-fuzz}"
 LOG_DIR="${LOG_DIR:-/tmp/fuzz-logs}"
 PARALLEL="${PARALLEL:-2}"
-ALL_FUZZERS=(colmap_text colmap_binary nvm bundler lowe_keys cambridge_labels seven_scenes dataset_metadata)
+ALL_FUZZERS=(colmap_text colmap_binary nvm bundler lowe_keys cambridge_labels seven_scenes dataset_metadata kapture)
 if [ "$#" -gt 0 ]; then FUZZERS=("$@"); else FUZZERS=("${ALL_FUZZERS[@]}"); fi
 
 if [ ! -f "$BUILD_DIR/build.ninja" ]; then
