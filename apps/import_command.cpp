@@ -33,21 +33,6 @@ struct ImportCliOptions {
   datasets::SevenScenesOptions seven;
   bool no_keys = false;
 
-  // A kapture's depth maps take 7-Scenes' geometry options.
-  datasets::KaptureOptions kapture_options() const {
-    datasets::KaptureOptions k;
-    k.voxel_size = seven.voxel_size;
-    k.frame_stride = seven.frame_stride;
-    k.pixel_stride = seven.pixel_stride;
-    k.min_voxel_samples = seven.min_voxel_samples;
-    k.depth_tolerance = seven.depth_tolerance;
-    k.max_observations_per_image = seven.max_observations_per_image;
-    k.seed = seven.seed;
-    k.colour = seven.colour;
-    k.num_threads = seven.num_threads;
-    return k;
-  }
-
   datasets::ImportOptions import_options() const {
     datasets::ImportOptions i;
     i.format = *datasets::parse_source_format(format);
@@ -59,7 +44,7 @@ struct ImportCliOptions {
     i.nvm_model = nvm_model;
     i.cambridge = cambridge;
     i.seven_scenes = seven;
-    i.kapture = kapture_options();
+    static_cast<datasets::DepthGeometryOptions&>(i.kapture) = seven;  // kapture depth maps: the same options
     i.dubrovnik.use_keys = !no_keys;
     i.dubrovnik.threads = seven.num_threads;
     i.threads = seven.num_threads;

@@ -54,12 +54,7 @@ bool iequal(std::string_view a, std::string_view b) {
   return true;
 }
 
-std::string format_number(double v) {
-  std::ostringstream ss;
-  ss.precision(9);
-  ss << v;
-  return ss.str();
-}
+using detail::format_number;
 
 std::string format_vec(const Eigen::Vector3d& v) {
   std::ostringstream ss;

@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include "geomloss/datasets/depth_options.h"
 #include "geomloss/sfm/scene.h"
 
 namespace geomloss::datasets::detail {
@@ -40,16 +41,6 @@ struct DepthMap {
   std::function<cv::Mat()> read_colour;
 };
 
-struct DepthGeometryOptions {
-  double voxel_size = 0.05;
-  std::size_t pixel_stride = 4;
-  std::size_t min_voxel_samples = 1;
-  double depth_tolerance = 0.05;
-  std::size_t max_observations_per_image = 1000;  // 0: all
-  std::uint64_t seed = 0;
-  unsigned num_threads = 0;
-};
-
 // An image of the scene and the index of its depth map in the maps (none: no observations).
 struct DepthObserver {
   sfm::image_t image_id = sfm::kInvalidImageId;
@@ -64,7 +55,8 @@ struct DepthGeometryCounts {
 
 // Points from maps[geometry[...]] observed by the observers (their images' cameras must have a
 // pinhole part), added to the scene as points3D with tracks and the images' points2D, images in
-// observer order. Points no image observes are not added.
+// observer order. Points no image observes are not added. frame_stride and colour are the caller's
+// (which maps are geometry, whether they have read_colour).
 DepthGeometryCounts add_depth_geometry(const std::vector<DepthMap>& maps, const std::vector<std::size_t>& geometry,
                                        const std::vector<DepthObserver>& observers,
                                        const DepthGeometryOptions& options, sfm::Scene* scene);

@@ -1,7 +1,9 @@
-// Internal: the metadata every importer of a dataset folder with metric poses starts from.
+// Internal: the metadata every importer of a dataset folder with metric poses starts from, and how
+// their notes write numbers.
 #pragma once
 
 #include <filesystem>
+#include <sstream>
 #include <string>
 
 #include "geomloss/datasets/dataset.h"
@@ -18,6 +20,14 @@ inline DatasetMetadata metric_folder_metadata(SourceFormat format, const std::fi
   meta.units = "metres";
   meta.images_dir = images_dir.empty() ? meta.source_path : images_dir;
   return meta;
+}
+
+// A number for the import notes: 9 significant digits, as an ostream writes them ("0.05", "585").
+inline std::string format_number(double v) {
+  std::ostringstream ss;
+  ss.precision(9);
+  ss << v;
+  return ss.str();
 }
 
 }  // namespace geomloss::datasets::detail

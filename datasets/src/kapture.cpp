@@ -466,15 +466,7 @@ void add_depth_geometry(const SceneBuild& build, const std::set<std::string>& tr
     if (train.count(build.images[i].record->path) == 0 || !d.observers[i].depth_map) continue;
     if (train_index++ % options.frame_stride == 0) geometry.push_back(*d.observers[i].depth_map);
   }
-  detail::DepthGeometryOptions g;
-  g.voxel_size = options.voxel_size;
-  g.pixel_stride = options.pixel_stride;
-  g.min_voxel_samples = options.min_voxel_samples;
-  g.depth_tolerance = options.depth_tolerance;
-  g.max_observations_per_image = options.max_observations_per_image;
-  g.seed = options.seed;
-  g.num_threads = options.num_threads;
-  const detail::DepthGeometryCounts counts = detail::add_depth_geometry(d.maps, geometry, d.observers, g, &out->scene);
+  const detail::DepthGeometryCounts counts = detail::add_depth_geometry(d.maps, geometry, d.observers, options, &out->scene);
   DatasetMetadata& meta = out->metadata;
   if (counts.unobserved != 0) meta.skipped["voxel point observed by no image"] = counts.unobserved;
   if (counts.sparse_cells != 0) meta.skipped["voxel with fewer samples than min_voxel_samples"] = counts.sparse_cells;

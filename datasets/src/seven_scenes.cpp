@@ -352,24 +352,7 @@ detail::DepthMap frame_depth_map(const Frame& f, const Image& image, const Seven
   return map;
 }
 
-detail::DepthGeometryOptions depth_geometry_options(const SevenScenesOptions& options) {
-  detail::DepthGeometryOptions g;
-  g.voxel_size = options.voxel_size;
-  g.pixel_stride = options.pixel_stride;
-  g.min_voxel_samples = options.min_voxel_samples;
-  g.depth_tolerance = options.depth_tolerance;
-  g.max_observations_per_image = options.max_observations_per_image;
-  g.seed = options.seed;
-  g.num_threads = options.num_threads;
-  return g;
-}
-
-std::string format_number(double v) {
-  std::ostringstream ss;
-  ss.precision(9);
-  ss << v;
-  return ss.str();
-}
+using detail::format_number;
 
 // The notes of how the import read the folder: intrinsics, labels, geometry and visibility.
 void note_import(const SevenScenesOptions& options, const LabelledFrames& labelled, std::size_t capped_images,
@@ -431,7 +414,7 @@ ImportedScene read_seven_scenes(const fs::path& folder, const SevenScenesOptions
   std::vector<std::size_t> geometry;
   for (std::size_t frame : labelled.geometry) geometry.push_back(*observers[frame].depth_map);
   const detail::DepthGeometryCounts counts =
-      detail::add_depth_geometry(maps, geometry, observers, depth_geometry_options(options), &scene);
+      detail::add_depth_geometry(maps, geometry, observers, options, &scene);
   if (counts.unobserved != 0) {
     // Their observations were all capped away or failed the depth test.
     meta.skipped["voxel point observed by no image"] = counts.unobserved;

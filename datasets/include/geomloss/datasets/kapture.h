@@ -38,6 +38,7 @@
 #include <Eigen/Core>
 
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/datasets/depth_options.h"
 
 namespace geomloss::datasets {
 
@@ -117,20 +118,10 @@ std::vector<float> read_kapture_depth(const std::string& bytes, std::uint64_t wi
 // The camera records of a kapture folder (DIR/sensors/records_camera.txt), for posing them.
 std::vector<KaptureRecord> read_kapture_camera_records(const std::filesystem::path& kapture);
 
-struct KaptureOptions {
-  // Geometry from depth maps (records_depth.txt, when reconstruction/ has no points3d.txt), as
-  // 7-Scenes': every frame_stride-th training image with a depth map, pixel_stride, voxel_size
-  // (metres), min_voxel_samples, depth_tolerance (metres), max_observations_per_image (0: all),
-  // seed of its subsampling, and whether the camera images colour the points.
-  double voxel_size = 0.05;
-  std::size_t frame_stride = 10;
-  std::size_t pixel_stride = 4;
-  std::size_t min_voxel_samples = 1;
-  double depth_tolerance = 0.05;
-  std::size_t max_observations_per_image = 1000;
-  std::uint64_t seed = 0;
-  bool colour = true;
-  unsigned num_threads = 0;
+// Geometry from depth maps (records_depth.txt, when reconstruction/ has no points3d.txt) takes
+// 7-Scenes' options: every frame_stride-th training image with a depth map, pixel_stride,
+// voxel_size, ... (depth_options.h).
+struct KaptureOptions : DepthGeometryOptions {
   std::string images_dir;  // metadata.images_dir; empty: records_data (see read_kapture)
 };
 

@@ -38,21 +38,13 @@
 #include <Eigen/Core>
 
 #include "geomloss/datasets/dataset.h"
+#include "geomloss/datasets/depth_options.h"
 
 namespace geomloss::datasets {
 
-struct SevenScenesOptions {
+struct SevenScenesOptions : DepthGeometryOptions {
   double fx = 585, fy = 585, cx = 320, cy = 240;
   std::uint64_t width = 640, height = 480;
-  double voxel_size = 0.05;          // metres
-  std::size_t frame_stride = 10;     // geometry from every k-th training frame
-  std::size_t pixel_stride = 4;      // every k-th depth pixel in rows and columns
-  std::size_t min_voxel_samples = 1;
-  double depth_tolerance = 0.05;     // metres
-  std::size_t max_observations_per_image = 1000;  // 0: all
-  std::uint64_t seed = 0;
-  bool colour = true;                // read colour images for the points' rgb
-  unsigned num_threads = 0;          // 0: hardware concurrency
   std::string images_dir;            // metadata.images_dir; empty: the scene folder (absolute)
 };
 
