@@ -13,6 +13,7 @@ option(GEOMLOSS_BUILD_TESTS "Build the gtest suite" ON)
 option(GEOMLOSS_BUILD_BENCH "Build the Google Benchmark programs (`make bench` turns it on; CI builds them)" OFF)
 option(GEOMLOSS_WITH_TORCH "Build the LibTorch ops (libgeomloss/torch) and the trainers" ON)
 option(GEOMLOSS_BUILD_FUZZERS "Build libFuzzer targets (clang, ASan+UBSan)" OFF)
+option(GEOMLOSS_UNITY_BUILD "Compile each library's files in batches (cmake/GeomlossTargets.cmake, geomloss_unity_build)" ON)
 option(GEOMLOSS_BUILD_PYTHON "Build the Python package geomloss (python/; needs LibTorch and pybind11)" ON)
 # Debian's interpreter: its python3-torch is the same 1.13 build as libtorch-dev (a pyenv python3
 # on PATH has no torch). The Python module is built for it and the Python tests run with it.

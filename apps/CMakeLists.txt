@@ -25,6 +25,7 @@ target_link_libraries(geomloss_commands PUBLIC geomloss::util geomloss::sfm geom
                       geomloss::evaluation geomloss::localizer geomloss::train_settings CLI11::CLI11 fmt::fmt
                       nlohmann_json::nlohmann_json)
 target_compile_options(geomloss_commands PRIVATE ${GEOMLOSS_WARNING_FLAGS})
+geomloss_unity_build(geomloss_commands)
 
 geomloss_add_executable(geomloss SOURCES main.cpp LIBS geomloss_commands INSTALL)
 
@@ -34,6 +35,7 @@ if(TARGET geomloss_trainers)
     SOURCES main.cpp train_command.cpp eval_command.cpp predict_command.cpp export_command.cpp pretrain_command.cpp
     LIBS geomloss_commands geomloss::experiments_runs geomloss::util INSTALL)
   target_compile_definitions(geomloss-torch PRIVATE GEOMLOSS_TORCH_BINARY GEOMLOSS_HAVE_TRAINERS)
+  geomloss_unity_build(geomloss-torch)
   target_compile_definitions(geomloss PRIVATE GEOMLOSS_HAVE_TRAINERS)
   add_dependencies(geomloss geomloss-torch)  # `geomloss train` needs it beside geomloss
 endif()

@@ -24,6 +24,18 @@ endfunction()
 # the installed CMake package exports). Its public headers are NAME's include/ folder; its
 # code is position-independent, so a shared library or a Python module can link it. The
 # library and its headers are installed and exported (export set geomlossTargets).
+# geomloss_unity_build(target...)
+# Compiles a target's files in batches of 8 per translation unit (CMake's UNITY_BUILD): the headers
+# they share (LibTorch's above all, CLI11's, OpenCV's) are then parsed once per batch instead of
+# once per file, which is most of a library's compile time on two cores. The files must not
+# define the same name at namespace scope (anonymous namespaces included); a file that cannot
+# share sets SKIP_UNITY_BUILD_INCLUSION. GEOMLOSS_UNITY_BUILD=OFF compiles file by file.
+function(geomloss_unity_build)
+  if(GEOMLOSS_UNITY_BUILD)
+    set_target_properties(${ARGN} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
+endfunction()
+
 function(geomloss_add_library name)
   cmake_parse_arguments(ARG "STATIC;SHARED;INTERFACE" "" "SOURCES;PUBLIC;PRIVATE;PRIVATE_INCLUDES" ${ARGN})
   set(target geomloss_${name})
@@ -47,6 +59,7 @@ function(geomloss_add_library name)
     target_compile_features(${target} PUBLIC cxx_std_17)
     target_compile_options(${target} PRIVATE ${GEOMLOSS_WARNING_FLAGS})
     set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    geomloss_unity_build(${target})
   endif()
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
   add_library(geomloss::${name} ALIAS ${target})

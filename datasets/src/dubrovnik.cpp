@@ -37,7 +37,7 @@ struct ListFile {
   std::vector<sfm::BundlerListEntry> entries;
 };
 
-ListFile read_list(const fs::path& path) {
+ListFile read_dubrovnik_list(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw FormatError(path.string(), fs::exists(path) ? "cannot open the list file"
@@ -192,9 +192,9 @@ ImportedScene read_dubrovnik(const fs::path& root, const DubrovnikOptions& optio
     throw FormatError(root.string(), "not a folder (expected the Dubrovnik 6K distribution: list.db.txt, "
                                      "list.query.txt, bundle/)");
   }
-  const ListFile db_list = read_list(root / "list.db.txt");
-  const ListFile query_list = read_list(root / "list.query.txt");
-  const ListFile orig_list = read_list(root / "bundle" / "list.orig.txt");
+  const ListFile db_list = read_dubrovnik_list(root / "list.db.txt");
+  const ListFile query_list = read_dubrovnik_list(root / "list.query.txt");
+  const ListFile orig_list = read_dubrovnik_list(root / "bundle" / "list.orig.txt");
   const auto db_lines = index_list(db_list);
   const auto query_lines = index_list(query_list);
   const auto orig_lines = index_list(orig_list);

@@ -1,6 +1,8 @@
 // Pose errors in the label camera's axes (error_directions.h).
 #include "geomloss/evaluation/error_directions.h"
 
+#include "numbers.h"
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -10,7 +12,7 @@
 namespace geomloss::evaluation {
 
 namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using detail::kNaN;
 constexpr double kDegrees = 180.0 / 3.14159265358979323846;
 }  // namespace
 

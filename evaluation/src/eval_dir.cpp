@@ -1,5 +1,7 @@
 // EVAL_DIR/per_image.csv, summary.json and predicted_images.txt (results.h).
 #include <algorithm>
+
+#include "numbers.h"
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -30,7 +32,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using detail::kInf;
 
 std::string g9(double v) { return fmt::format("{:.9g}", v); }
 

@@ -1,5 +1,7 @@
 // Pose errors and their summary (results.h).
 #include <algorithm>
+
+#include "numbers.h"
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -13,7 +15,7 @@ namespace geomloss::evaluation {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using detail::kInf;
 
 double mean(const std::vector<double>& values) {
   double sum = 0;

@@ -1,6 +1,8 @@
 // The reprojection error of a predicted pose (reprojection_error.h).
 #include "geomloss/evaluation/reprojection_error.h"
 
+#include "numbers.h"
+
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -11,7 +13,7 @@
 namespace geomloss::evaluation {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using detail::kInf;
 }  // namespace
 
 bool ReprojectionError::failed() const { return available() && in_view == 0; }

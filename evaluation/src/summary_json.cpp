@@ -1,5 +1,7 @@
 // The summary's keys in summary.json, and the checks of the caller's info (results.h).
 #include <algorithm>
+
+#include "numbers.h"
 #include <cmath>
 #include <limits>
 #include <string>
@@ -21,7 +23,7 @@ nlohmann::json number_or_inf(double v) {
 // NaN (not available) as null.
 nlohmann::json number_inf_or_null(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : number_or_inf(v); }
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+using detail::kNaN;
 
 }  // namespace
 

@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "geomloss/synthetic/contact_sheet.h"
+#include "trajectory.h"
 #include "geomloss/util/parallel_for.h"
 
 namespace geomloss::synthetic {
@@ -21,7 +22,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using detail::kPi;
 
 // Like "%.6g", without the locale (the notes must be the same bytes everywhere).
 std::string num(double v) {
