@@ -18,7 +18,7 @@ EXCLUSIONS = {
     "localize": [("--retrieval", o) for o in ("--map", "--database", "--max-correspondences", "--ratio",
                                               "--active-neighbours", "--no-guided", "--threshold",
                                               "--min-inliers", "--max-features")],
-    "predict": [("--split", "--images")],
+    "predict": [("--split", "--images"), ("--kapture", "--images"), ("--kapture", "--split")],
     "train": [("--iterations", "--epochs"), ("--resume", "--overwrite")],
     "sweep-beta": [("--iterations", "--epochs")],
     "demo": [("--quick", "--extended")],
