@@ -9,6 +9,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir="${1:-$(mktemp -d /tmp/geomloss-check-time.XXXXXX)}"
+mkdir -p "$dir"
 jobs="$(nproc)"
 bash scripts/install-deps.sh
 echo "check-time: building into $dir/build with $jobs jobs (load average $(cut -d' ' -f1-3 /proc/loadavg))"
