@@ -87,11 +87,22 @@ std::vector<Sample> back_project(const DepthMap& map, std::size_t pixel_stride) 
   return s;
 }
 
+// A cell index that an int64 holds: a sample farther than 2^62 cells (a corrupt depth of 1e30 m)
+// has none and is left out.
+bool cell_of(double coordinate, double voxel_size, std::int64_t* cell) {
+  const double c = std::floor(coordinate / voxel_size);
+  if (!(std::abs(c) < 4.6e18)) return false;
+  *cell = static_cast<std::int64_t>(c);
+  return true;
+}
+
 void add_to_voxels(const std::vector<Sample>& samples, double voxel_size, VoxelMap* voxels) {
   for (const Sample& smp : samples) {
-    const VoxelKey key{static_cast<std::int64_t>(std::floor(smp.g.x() / voxel_size)),
-                       static_cast<std::int64_t>(std::floor(smp.g.y() / voxel_size)),
-                       static_cast<std::int64_t>(std::floor(smp.g.z() / voxel_size))};
+    VoxelKey key{};
+    if (!cell_of(smp.g.x(), voxel_size, &key.x) || !cell_of(smp.g.y(), voxel_size, &key.y) ||
+        !cell_of(smp.g.z(), voxel_size, &key.z)) {
+      continue;
+    }
     VoxelAccum& a = (*voxels)[key];
     a.sum += smp.g;
     ++a.count;

@@ -217,7 +217,7 @@ struct SceneBuild {
   std::vector<const KaptureFiles*> parts;
   std::vector<ImportedImage> images;      // in id order
   std::map<std::string, std::size_t> by_name;
-  std::set<std::string> unposed;          // camera records without a pose (skipped)
+  std::vector<std::set<std::string>> unposed;  // per part: camera records without a pose (skipped)
 };
 
 // Cameras and posed images of every part into the scene; records without a pose or of an
@@ -225,7 +225,9 @@ struct SceneBuild {
 SceneBuild add_cameras_and_images(const std::vector<const KaptureFiles*>& parts, ImportedScene* out) {
   SceneBuild build;
   build.parts = parts;
+  build.unposed.resize(parts.size());
   sfm::Scene& scene = out->scene;
+  std::map<std::string, std::size_t> part_of_name;  // every record, posed or not
   // One camera per sensor: mapping's and query's sensor of one id and the same intrinsics are one.
   std::map<std::string, std::vector<sfm::camera_t>> by_sensor_id;
   const auto camera_of = [&](const KaptureFiles& k, const std::string& sensor_id) -> std::optional<sfm::camera_t> {
@@ -247,11 +249,15 @@ SceneBuild add_cameras_and_images(const std::vector<const KaptureFiles*>& parts,
     const PoseLookup poses(k);
     std::map<std::string, std::optional<sfm::camera_t>> cameras;
     for (const KaptureRecord& r : k.cameras) {
+      if (const auto [at, fresh] = part_of_name.emplace(r.path, part); !fresh && at->second != part) {
+        throw FormatError(k.sensors_file("records_camera.txt").string(), FormatError::Where::kLine, r.line,
+                          r.path + " is also an image of " + parts[at->second]->root.string() + ": names must be unique");
+      }
       auto [it, added] = cameras.try_emplace(r.sensor_id);
       if (added) it->second = camera_of(k, r.sensor_id);
       if (!it->second) {
         ++out->metadata.skipped["image of an UNKNOWN_CAMERA sensor (no intrinsics)"];
-        build.unposed.insert(r.path);
+        build.unposed[part].insert(r.path);
         continue;
       }
       const std::optional<KapturePose> pose = poses.world_to_sensor(r.timestamp, r.sensor_id);
@@ -259,12 +265,8 @@ SceneBuild add_cameras_and_images(const std::vector<const KaptureFiles*>& parts,
         ++out->metadata.skipped["image without a pose (no trajectory of its camera or rig at its timestamp)"];
         out->details.push_back(fmt::format("{}: line {}: {}: no pose at timestamp {}: skipped",
                                            k.sensors_file("records_camera.txt").string(), r.line, r.path, r.timestamp));
-        build.unposed.insert(r.path);
+        build.unposed[part].insert(r.path);
         continue;
-      }
-      if (build.by_name.count(r.path) != 0) {
-        throw FormatError(k.sensors_file("records_camera.txt").string(), FormatError::Where::kLine, r.line,
-                          r.path + " is also an image of " + parts[0]->root.string() + ": names must be unique");
       }
       sfm::Image image;
       image.id = static_cast<sfm::image_t>(build.images.size() + 1);
@@ -334,11 +336,12 @@ void add_reconstruction(const KaptureFiles& k, const SceneBuild& build, Imported
       throw FormatError(obs_file, FormatError::Where::kLine, o.line,
                         fmt::format("point {}: points3d.txt has {} points", o.point, points.size()));
     }
+    // The reconstruction is the first kapture's (mapping/'s): it observes that kapture's images.
     const auto image_it = build.by_name.find(o.image_path);
-    if (image_it == build.by_name.end()) {
-      if (build.unposed.count(o.image_path) == 0) {
+    if (image_it == build.by_name.end() || build.images[image_it->second].part != 0) {
+      if (build.unposed[0].count(o.image_path) == 0) {
         throw FormatError(obs_file, FormatError::Where::kLine, o.line,
-                          o.image_path + " is not an image of records_camera.txt");
+                          o.image_path + " is not an image of " + k.sensors_file("records_camera.txt").string());
       }
       ++meta.skipped["observation in an image without a pose"];
       continue;
@@ -353,7 +356,14 @@ void add_reconstruction(const KaptureFiles& k, const SceneBuild& build, Imported
     const Eigen::Vector3d& xyz = points[o.point].xyz;
     std::optional<Eigen::Vector2d> xy = keypoints.at(o.keypoints_type, o.image_path, o.keypoint, obs_file, o.line);
     if (!xy) {
-      xy = scene.cameras.at(image.camera_id).camera_to_pixel(image.world_to_camera(xyz));
+      const sfm::Camera& camera = scene.cameras.at(image.camera_id);
+      if (!camera.model_info().can_project) {
+        throw FormatError(obs_file, FormatError::Where::kLine, o.line,
+                          fmt::format("{} has no keypoint file, and its {} camera cannot place the observation by "
+                                      "projection (keypoints are needed for it)",
+                                      o.image_path, camera.model_info().name));
+      }
+      xy = camera.camera_to_pixel(image.world_to_camera(xyz));
       if (!xy) {
         ++meta.skipped["observation behind its camera (no keypoint file to place it)"];
         continue;
@@ -388,21 +398,36 @@ struct DepthMaps {
   std::uint64_t unposed = 0;
 };
 
+// The pinhole of a camera or depth sensor whose projection the depth geometry uses; FormatError at
+// the sensor's line of sensors.txt for a model without one or a focal that is not positive.
+sfm::PinholeIntrinsics usable_pinhole(const KaptureFiles& k, const std::string& sensor_id, const sfm::Camera& camera) {
+  const KaptureSensor& s = *k.sensor(sensor_id);
+  const auto fail = [&](const std::string& what) {
+    throw FormatError(k.sensors_file("sensors.txt").string(), FormatError::Where::kLine, s.line,
+                      "sensor " + s.id + ": " + what + " (depth maps need a pinhole to back-project and project)");
+  };
+  if (!camera.model_info().can_project) fail(std::string("camera model ") + camera.model_info().name + " cannot project here");
+  const sfm::PinholeIntrinsics pin = sfm::pinhole_intrinsics(camera);
+  if (!(pin.fx > 0) || !(pin.fy > 0)) fail("focal lengths must be positive");
+  return pin;
+}
+
 DepthMaps depth_maps(const SceneBuild& build, const sfm::Scene& scene, const KaptureOptions& options) {
   DepthMaps d;
+  std::vector<PoseLookup> poses;
+  for (const KaptureFiles* k : build.parts) poses.emplace_back(*k);
   // Per part: (timestamp, sensor) -> map index.
   std::vector<std::map<std::pair<std::uint64_t, std::string>, std::size_t>> by_record(build.parts.size());
   for (std::size_t part = 0; part < build.parts.size(); ++part) {
     const KaptureFiles& k = *build.parts[part];
-    const PoseLookup poses(k);
     for (const KaptureRecord& r : k.depths) {
-      const std::optional<KapturePose> pose = poses.world_to_sensor(r.timestamp, r.sensor_id);
+      const std::optional<KapturePose> pose = poses[part].world_to_sensor(r.timestamp, r.sensor_id);
       const std::optional<sfm::Camera> camera = sensor_camera(k, *k.sensor(r.sensor_id));
       if (!pose || !camera) {
         ++d.unposed;
         continue;
       }
-      const sfm::PinholeIntrinsics pin = sfm::pinhole_intrinsics(*camera);
+      const sfm::PinholeIntrinsics pin = usable_pinhole(k, r.sensor_id, *camera);
       detail::DepthMap map;
       const Eigen::Quaterniond q(pose->q[0], pose->q[1], pose->q[2], pose->q[3]);
       map.rotation = q.toRotationMatrix();
@@ -430,22 +455,24 @@ DepthMaps depth_maps(const SceneBuild& build, const sfm::Scene& scene, const Kap
     }
   }
   for (const ImportedImage& im : build.images) {
-    const KaptureFiles& k = *build.parts[static_cast<std::size_t>(im.part)];
-    const PoseLookup poses(k);
-    const std::set<std::string> rigs = poses.rigs_of(im.record->sensor_id);
+    const auto part = static_cast<std::size_t>(im.part);
+    const KaptureFiles& k = *build.parts[part];
+    const std::set<std::string> rigs = poses[part].rigs_of(im.record->sensor_id);
     std::vector<std::size_t> candidates;
-    for (const auto& [key, index] : by_record[static_cast<std::size_t>(im.part)]) {
-      if (key.first != im.record->timestamp) continue;
-      const std::set<std::string> depth_rigs = poses.rigs_of(key.second);
+    const auto& records = by_record[part];
+    for (auto it = records.lower_bound({im.record->timestamp, std::string()});
+         it != records.end() && it->first.first == im.record->timestamp; ++it) {
+      const std::set<std::string> depth_rigs = poses[part].rigs_of(it->first.second);
       const bool shares_rig = std::any_of(rigs.begin(), rigs.end(), [&](const std::string& r) { return depth_rigs.count(r) != 0; });
-      if (shares_rig || rigs.empty()) candidates.push_back(index);
+      if (shares_rig || rigs.empty()) candidates.push_back(it->second);
     }
     detail::DepthObserver o;
     o.image_id = im.id;
     if (candidates.size() == 1 || (!rigs.empty() && !candidates.empty())) o.depth_map = candidates.front();
+    const sfm::Camera& camera = scene.cameras.at(scene.images.at(im.id).camera_id);
+    if (o.depth_map) (void)usable_pinhole(k, im.record->sensor_id, camera);
     if (o.depth_map && options.colour && !d.maps[*o.depth_map].read_colour) {
       const fs::path photo = k.records_data() / im.record->path;
-      const sfm::Camera& camera = scene.cameras.at(scene.images.at(im.id).camera_id);
       const ImageSize size{camera.width, camera.height};
       d.maps[*o.depth_map].read_colour = [photo, size] {
         return fs::exists(photo) ? decode_image(photo, ImageColour::kBgr, size) : cv::Mat();
@@ -460,11 +487,15 @@ DepthMaps depth_maps(const SceneBuild& build, const sfm::Scene& scene, const Kap
 void add_depth_geometry(const SceneBuild& build, const std::set<std::string>& train, const KaptureOptions& options,
                         ImportedScene* out) {
   const DepthMaps d = depth_maps(build, out->scene, options);
+  // A depth map two cameras of one rig see with enters the geometry once.
   std::vector<std::size_t> geometry;
+  std::set<std::size_t> in_geometry;
   std::size_t train_index = 0;
   for (std::size_t i = 0; i < build.images.size(); ++i) {
     if (train.count(build.images[i].record->path) == 0 || !d.observers[i].depth_map) continue;
-    if (train_index++ % options.frame_stride == 0) geometry.push_back(*d.observers[i].depth_map);
+    if (train_index++ % options.frame_stride == 0 && in_geometry.insert(*d.observers[i].depth_map).second) {
+      geometry.push_back(*d.observers[i].depth_map);
+    }
   }
   const detail::DepthGeometryCounts counts = detail::add_depth_geometry(d.maps, geometry, d.observers, options, &out->scene);
   DatasetMetadata& meta = out->metadata;

@@ -21,9 +21,7 @@ using sfm::LineReader;
 // The comma-separated fields of the reader's line, blanks around each removed.
 class CsvFields {
  public:
-  explicit CsvFields(const LineReader& reader) : reader_(&reader) {
-    std::string_view line = reader.line();
-    if (reader.line_number() == 1) line = sfm::strip_utf8_bom(line);
+  CsvFields(const LineReader& reader, std::string_view line) : reader_(&reader) {
     std::size_t start = 0;
     while (true) {
       const std::size_t comma = line.find(',', start);
@@ -85,13 +83,31 @@ class CsvFields {
   std::vector<std::string_view> fields_;
 };
 
-// Calls row(fields) for every data line of a kapture text file.
+// Calls row(fields) for every data line of a kapture text file: blank lines and '#' comments are
+// skipped, the first line's UTF-8 byte order mark (Windows editors write one) included.
 template <typename Row>
 void for_each_row(std::istream& in, const std::string& path, Row row) {
   LineReader reader(in, path);
-  while (reader.next_data_line()) {
-    const CsvFields fields(reader);
+  while (reader.next_line()) {
+    std::string_view line = reader.line();
+    if (reader.line_number() == 1) line = sfm::strip_utf8_bom(line);
+    if (sfm::is_blank_line(line) || sfm::is_comment_line(line)) continue;
+    const CsvFields fields(reader, line);
     row(fields, reader.line_number());
+  }
+}
+
+// A path under records_data: relative, '/'-separated, no empty, "." or ".." component (a record
+// must not name a file outside the kapture, which import would link and predict would read).
+bool is_records_path(const std::string& path) {
+  if (path.front() == '/' || path.find('\\') != std::string::npos) return false;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t slash = path.find('/', start);
+    const std::string_view part = std::string_view(path).substr(start, slash == std::string::npos ? path.npos : slash - start);
+    if (part.empty() || part == "." || part == "..") return false;
+    if (slash == std::string::npos) return true;
+    start = slash + 1;
   }
 }
 
@@ -166,6 +182,7 @@ std::vector<KaptureTrajectory> read_kapture_trajectories(std::istream& in, const
 std::vector<KaptureRecord> read_kapture_records(std::istream& in, const std::string& path) {
   std::vector<KaptureRecord> records;
   std::set<std::string> paths;
+  std::set<std::pair<std::uint64_t, std::string>> keys;
   for_each_row(in, path, [&](const CsvFields& f, std::uint64_t line) {
     f.expect_size(3, "timestamp, sensor_id, path");
     KaptureRecord r;
@@ -173,10 +190,13 @@ std::vector<KaptureRecord> read_kapture_records(std::istream& in, const std::str
     r.sensor_id = f.text(1, "sensor id");
     r.path = f.text(2, "path under records_data");
     r.line = line;
-    if (r.path.front() == '/' || r.path.find('\\') != std::string::npos) {
-      f.fail_field(2, "a path relative to records_data, with '/' separators");
+    if (!is_records_path(r.path)) {
+      f.fail_field(2, "a path relative to records_data, with '/' separators and no empty, '.' or '..' part");
     }
     if (!paths.insert(r.path).second) f.fail_field(2, "a path not recorded before");
+    if (!keys.insert({r.timestamp, r.sensor_id}).second) {
+      f.fail(fmt::format("sensor {} has a second record at timestamp {}", r.sensor_id, r.timestamp));
+    }
     records.push_back(std::move(r));
   });
   return records;

@@ -59,6 +59,8 @@ TEST(Kapture, VersionLine) {
   EXPECT_EQ(kapture_version("# kapture format: 1.1", "s.txt"), "1.1");
   EXPECT_EQ(kapture_version("\xEF\xBB\xBF# kapture format: 1.0\r", "s.txt"), "1.0");
   EXPECT_EQ(kapture_version("# sensor_id, name, sensor_type", "s.txt"), std::nullopt);
+  // A byte order mark before the version line leaves it a comment for the readers too.
+  EXPECT_EQ(read_text("\xEF\xBB\xBF# kapture format: 1.1\ncam, , camera\n", read_kapture_sensors).size(), 1u);
   try {
     (void)kapture_version("# kapture format: 2.0", "s.txt");
     ADD_FAILURE();
@@ -157,6 +159,10 @@ TEST(Kapture, BrokenLinesNameTheLineAndField) {
       {"0, cam, 1, 0, 0, 0, 0, 0, 0\n\n0, cam, 1, 0, 0, 0, 1, 0, 0\n", traj, 3, "second pose at timestamp 0"},
       {"0, , 1, 0, 0, 0, 0, 0, 0\n", traj, 1, "expected a non-empty device id"},
       {"0, cam, /abs/a.jpg\n", rec, 1, "relative to records_data"},
+      {"0, cam, ../../outside.jpg\n", rec, 1, "no empty, '.' or '..' part"},
+      {"0, cam, a/./b.jpg\n", rec, 1, "no empty, '.' or '..' part"},
+      {"0, cam, a//b.jpg\n", rec, 1, "no empty, '.' or '..' part"},
+      {"0, cam, a.jpg\n0, cam, b.jpg\n", rec, 2, "second record at timestamp 0"},
       {"0, cam, a.jpg\n1, cam, a.jpg\n", rec, 2, "not recorded before"},
       {"0, cam\n", rec, 1, "expected 3 fields"},
       {"cam, , camera\ncam, , camera\n", sens, 2, "not listed before"},
@@ -222,6 +228,7 @@ TEST(Kapture, RigCamerasArePosedThroughTheirRig) {
              "8, left, a/8.jpg\n");
   const ImportedScene s = read_kapture(k, {}, all_train);
   ASSERT_EQ(s.scene.images.size(), 5u);
+  ASSERT_EQ(s.metadata.skipped.size(), 1u);
   EXPECT_EQ(s.metadata.skipped.begin()->second, 1u) << "a/8.jpg has no pose";
   EXPECT_EQ(s.scene.cameras.size(), 2u);
 
@@ -294,16 +301,25 @@ TEST(Kapture, RealColmapModelWrittenAsKaptureReadsBackEqual) {
       geomloss::testing::KaptureFixtureOptions o;
       o.version = version;
       if (with_rig) o.rig_to_sensor = rig;
+      // Two real records_data folders: the mapping's and the query's photos apart.
+      fs::create_directories(tmp.path() / "mapping-photos");
+      fs::create_directories(tmp.path() / "query-photos");
       geomloss::testing::write_kapture(model, tmp.path() / "mapping", o,
-                                       [&](const sfm::Image& im) { return query.count(im.name) == 0; });
+                                       [&](const sfm::Image& im) { return query.count(im.name) == 0; },
+                                       tmp.path() / "mapping-photos");
       o.reconstruction = false;
       geomloss::testing::write_kapture(model, tmp.path() / "query", o,
-                                       [&](const sfm::Image& im) { return query.count(im.name) != 0; });
+                                       [&](const sfm::Image& im) { return query.count(im.name) != 0; },
+                                       tmp.path() / "query-photos");
       const ImportedScene s = read_kapture(tmp.path(), {}, all_train);
       EXPECT_EQ(s.split.train.size() + s.split.test.size(), model.images.size());
       EXPECT_EQ(std::set<std::string>(s.split.test.begin(), s.split.test.end()), query);
       EXPECT_EQ(s.metadata.images_dir, "images") << "two records_data folders: links";
-      EXPECT_EQ(s.image_links.size(), model.images.size());
+      ASSERT_EQ(s.image_links.size(), model.images.size());
+      for (const auto& [name, file] : s.image_links) {
+        const fs::path folder = query.count(name) != 0 ? "query" : "mapping";
+        EXPECT_EQ(file, fs::absolute(tmp.path() / folder / "sensors" / "records_data" / name).lexically_normal()) << name;
+      }
 
       std::map<std::string, const sfm::Image*> by_name;
       for (const auto& [id, image] : s.scene.images) by_name[image.name] = &image;
@@ -347,21 +363,15 @@ TEST(Kapture, RealColmapModelWrittenAsKaptureReadsBackEqual) {
   }
 }
 
-// 7-Scenes frames (the miniature) written again as kapture: the camera and a depth sensor of the
-// same pinhole on one rig, depth as float32 metres. The kapture import gives the 7-Scenes
-// importer's labels, points (to float precision) and observations.
-TEST(Kapture, DepthMapsGiveTheSevenScenesGeometry) {
-  TempDir tmp("kapture_depth");
-  const fs::path seven = tmp.path() / "seven", k = tmp.path() / "k";
-  geomloss::testing::write_seven_scenes(seven, 6, 3);
-  SevenScenesOptions so;
-  so.frame_stride = 2;
-  so.max_observations_per_image = 50;
-  const ImportedScene truth = read_seven_scenes(seven, so);
-
+// The imported 7-Scenes frames of `truth` (read from `seven`) written as mapping/ + query/ kaptures
+// at `k`: camera "kinect" and depth sensor "kinect_depth" (the same pinhole) on one rig posed by
+// the frames' poses, the depth sensor at rig-to-sensor translation `depth_t` ("tx, ty, tz"), depth
+// as float32 metres.
+void write_seven_scenes_as_kapture(const ImportedScene& truth, const fs::path& seven, const fs::path& k,
+                                   const std::string& depth_t) {
   std::string sensors = "# kapture format: 1.1\nkinect, , camera, PINHOLE, 640, 480, 585, 585, 320, 240\n"
                         "kinect_depth, , depth, PINHOLE, 640, 480, 585, 585, 320, 240\n";
-  const std::string rigs = "kinect_rig, kinect, 1, 0, 0, 0, 0, 0, 0\nkinect_rig, kinect_depth, 1, 0, 0, 0, 0, 0, 0\n";
+  const std::string rigs = "kinect_rig, kinect, 1, 0, 0, 0, 0, 0, 0\nkinect_rig, kinect_depth, 1, 0, 0, 0, " + depth_t + "\n";
   for (const char* part : {"mapping", "query"}) {
     write_file(k / part / "sensors" / "sensors.txt", sensors);
     write_file(k / part / "sensors" / "rigs.txt", rigs);
@@ -389,6 +399,21 @@ TEST(Kapture, DepthMapsGiveTheSevenScenesGeometry) {
     write_file(k / part / "sensors" / "records_camera.txt", records[part]);
     write_file(k / part / "sensors" / "records_depth.txt", depths[part]);
   }
+}
+
+// 7-Scenes frames (the miniature) written again as kapture: the camera and a depth sensor of the
+// same pinhole on one rig, depth as float32 metres. The kapture import gives the 7-Scenes
+// importer's labels, points (to float precision) and observations.
+TEST(Kapture, DepthMapsGiveTheSevenScenesGeometry) {
+  TempDir tmp("kapture_depth");
+  const fs::path seven = tmp.path() / "seven", k = tmp.path() / "k";
+  geomloss::testing::write_seven_scenes(seven, 6, 3);
+  SevenScenesOptions so;
+  so.frame_stride = 2;
+  so.max_observations_per_image = 50;
+  const ImportedScene truth = read_seven_scenes(seven, so);
+
+  write_seven_scenes_as_kapture(truth, seven, k, "0, 0, 0");
   KaptureOptions ko;
   ko.frame_stride = so.frame_stride;
   ko.max_observations_per_image = so.max_observations_per_image;
@@ -416,6 +441,67 @@ TEST(Kapture, DepthMapsGiveTheSevenScenesGeometry) {
     EXPECT_THAT(e.path(), HasSubstr("frame-000000.depth"));
     EXPECT_THAT(e.what(), HasSubstr("expected 640 x 480 float32 depths"));
   }
+}
+
+// The depth sensor 0.5 m behind the camera on their rig (rig to depth t = (0, 0, 0.5), the camera at
+// the rig): the miniature's wall, 2 m from the depth sensor, lies 1.5 m in front of the camera. So
+// the points are back-projected through the depth sensor's own pose (world z = 1.5 here, where the
+// camera's pose would give 2), and an image observes them only when the depth test is made in the
+// depth sensor's frame (in the camera's, |1.5 - 2| fails the 5 cm tolerance).
+TEST(Kapture, DepthMapsAreBackProjectedFromTheirOwnSensor) {
+  TempDir tmp("kapture_depth_offset");
+  const fs::path seven = tmp.path() / "seven", k = tmp.path() / "k";
+  geomloss::testing::write_seven_scenes(seven, 4, 2);
+  SevenScenesOptions so;
+  so.frame_stride = 1;
+  const ImportedScene truth = read_seven_scenes(seven, so);
+  write_seven_scenes_as_kapture(truth, seven, k, "0, 0, 0.5");
+  KaptureOptions ko;
+  ko.frame_stride = 1;
+  const ImportedScene s = read_kapture(k, ko, all_train);
+  ASSERT_FALSE(s.scene.points3D.empty());
+  for (const auto& [id, p] : s.scene.points3D) EXPECT_NEAR(p.xyz.z(), 1.5, 1e-6) << id;
+  std::size_t observations = 0;
+  for (const auto& [id, image] : s.scene.images) observations += image.points2D.size();
+  EXPECT_GT(observations, 0u);
+}
+
+// What a kapture cannot mean is refused, naming the file and line: a name in both mapping and
+// query (posed or not), a mapping observation of a query image, an observation that would need a
+// projection its camera model lacks.
+TEST(Kapture, InconsistentKapturesAreRefused) {
+  TempDir tmp("kapture_refused");
+  const fs::path k = tmp.path() / "k";
+  const auto part = [&](const char* name, const std::string& camera, const std::string& records,
+                        const std::string& trajectories) {
+    write_file(k / name / "sensors" / "sensors.txt", "cam, , camera, " + camera + "\n");
+    write_file(k / name / "sensors" / "records_camera.txt", records);
+    write_file(k / name / "sensors" / "trajectories.txt", trajectories);
+  };
+  const auto error_of_import = [&]() -> std::string {
+    try {
+      (void)read_kapture(k, {}, all_train);
+    } catch (const FormatError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  const std::string pinhole = "PINHOLE, 640, 480, 500, 500, 320, 240";
+  part("mapping", pinhole, "1, cam, a.jpg\n2, cam, b.jpg\n", "2, cam, 1, 0, 0, 0, 0, 0, 0\n");
+  part("query", pinhole, "3, cam, a.jpg\n", "3, cam, 1, 0, 0, 0, 0, 0, 1\n");
+  EXPECT_THAT(error_of_import(), HasSubstr("query/sensors/records_camera.txt: line 1: a.jpg is also an image of"))
+      << "mapping's a.jpg has no pose, but its name is taken";
+
+  part("query", pinhole, "3, cam, q.jpg\n", "3, cam, 1, 0, 0, 0, 0, 0, 1\n");
+  write_file(k / "mapping" / "reconstruction" / "points3d.txt", "0, 0, 5\n");
+  write_file(k / "mapping" / "reconstruction" / "observations.txt", "0, sift, b.jpg, 0, q.jpg, 0\n");
+  EXPECT_THAT(error_of_import(), HasSubstr("observations.txt: line 1: q.jpg is not an image of"));
+
+  write_file(k / "mapping" / "reconstruction" / "observations.txt", "0, sift, b.jpg, 0\n");
+  EXPECT_EQ(read_kapture(k, {}, all_train).scene.points3D.size(), 1u) << "placed at its projection, (320, 240)";
+  part("mapping", "FULL_OPENCV, 640, 480, 500, 500, 320, 240, 0, 0, 0, 0, 0, 0, 0, 0", "2, cam, b.jpg\n",
+       "2, cam, 1, 0, 0, 0, 0, 0, 0\n");
+  EXPECT_THAT(error_of_import(), HasSubstr("its FULL_OPENCV camera cannot place the observation by projection"));
 }
 
 // A dataset's labels written as query trajectories read back as the query's trajectories.

@@ -343,7 +343,10 @@ TEST(TrainCli, KaptureQueriesArePosedAsKaptureTrajectoriesAndVislocLines) {
     for (double& x : v) visloc_in >> x;
     ASSERT_TRUE(want.count(name)) << name;
     const Eigen::Vector4d q(v[0], v[1], v[2], v[3]);
+    const sfm::Image& w = want.at(name);
+    const Eigen::Vector4d wq = Eigen::Vector4d(w.q[0], w.q[1], w.q[2], w.q[3]).normalized();
     EXPECT_NEAR(q.norm(), 1, 1e-15);
+    EXPECT_LT(std::min((q - wq).norm(), (q + wq).norm()), 1e-12) << name;
     EXPECT_LT((Eigen::Vector3d(v[4], v[5], v[6]) - want.at(name).t).norm(), 1e-9) << name;
   }
   EXPECT_EQ(lines, 4u);
