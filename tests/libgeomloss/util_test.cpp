@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <fstream>
 #include <set>
@@ -93,6 +94,37 @@ TEST(util_subprocess, ExitCodesSignalsAndOutput) {
   EXPECT_TRUE(r.exited());
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_EQ(geomloss::testing::read_file_bytes(o.output), "out\nerr\ndone\n");  // cat read /dev/null
+}
+
+// A program that hangs after printing its last line is killed once its grace is over; one that
+// exits by itself, marker or not, keeps its own status, and a marker printed in pieces counts.
+TEST(util_subprocess, AProgramThatHangsAfterItsFinishedLineIsKilledAfterTheGrace) {
+  geomloss::testing::TempDir tmp("util_subprocess_watch");
+  ProcessOptions o;
+  o.search_path = true;
+  o.output = tmp.path() / "log.txt";
+  o.finished_marker = "Elapsed time:";
+  o.exit_grace_seconds = 0.3;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ProcessResult hung = run_process({"sh", "-c", "echo work; printf 'Elapsed'; sleep 0.3; echo ' time: 0.1 [minutes]'; exec sleep 60"}, o);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(hung.killed_after_finishing);
+  EXPECT_EQ(hung.signal, SIGKILL);
+  EXPECT_LT(seconds, 20) << "killed well before the program's own 60 s";
+  EXPECT_GE(seconds, 0.6) << "not before the marker was complete and the grace over";
+
+  const ProcessResult exits = run_process({"sh", "-c", "echo 'Elapsed time: 0 [minutes]'; sleep 0.1; exit 3"}, o);
+  EXPECT_FALSE(exits.killed_after_finishing);
+  EXPECT_EQ(exits.exit_code, 3);
+  const ProcessResult no_marker = run_process({"sh", "-c", "sleep 0.5; echo done"}, o);
+  EXPECT_FALSE(no_marker.killed_after_finishing);
+  EXPECT_EQ(no_marker.exit_code, 0);
+  EXPECT_EQ(geomloss::testing::read_file_bytes(o.output), "done\n");
+
+  ProcessOptions unwatched;
+  unwatched.search_path = true;
+  unwatched.finished_marker = "Elapsed time:";
+  EXPECT_THROW(run_process({"sh", "-c", "exit 0"}, unwatched), std::invalid_argument);
 }
 
 TEST(util_subprocess, AProgramThatCannotStartIsAnErrorNamingIt) {
