@@ -40,6 +40,7 @@ void run_reconstruct(ReconstructCliOptions& o) {
   std::string times;
   for (const auto& [stage, seconds] : r.stage_seconds) times += fmt::format("{}{} {:.1f} s", times.empty() ? "" : ", ", stage, seconds);
   std::cout << "  COLMAP: " << times << "; logs in " << (o.r.out / "colmap" / "logs").string() << "\n";
+  for (const std::string& note : r.notes) std::cout << "  note: " << note << "\n";
   print_dataset_summary("reconstruct", o.out, r.imported, r.metadata, 20);
   if (r.registered < r.photos) {
     std::cout << fmt::format("  note: {} photos are in no dataset (not registered, or in a smaller model)\n",
@@ -65,6 +66,11 @@ void add_reconstruct_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--max-image-size", o->r.max_image_size,
                   "Longest side SIFT sees (pixels; 0: COLMAP's 3200): smaller is faster on large photos")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--max-features", o->r.max_features,
+                  "SIFT features per photo at most (0: COLMAP's 8192; COLMAP keeps the largest scales, whole "
+                  "octaves, so a few more can stay): matching time grows with it")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_flag("--camera-per-image", o->camera_per_image,

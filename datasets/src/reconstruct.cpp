@@ -21,8 +21,13 @@ namespace fs = std::filesystem;
 
 // One COLMAP run, its output in logs/STAGE.log. The Debian build links Qt: without a display it
 // needs the offscreen platform.
+// A matcher that printed its closing "Elapsed time:" line has written every match; COLMAP 3.8
+// then and again never exits (its worker thread waits on a queue that was stopped), so it is
+// given kExitGraceSeconds and then stopped, and the stopping is noted.
+constexpr double kExitGraceSeconds = 30;
+
 void run_colmap(const ReconstructOptions& o, const std::string& stage, std::vector<std::string> args,
-                const fs::path& logs) {
+                const fs::path& logs, std::vector<std::string>* notes = nullptr) {
   setenv("QT_QPA_PLATFORM", "offscreen", 0);
   std::vector<std::string> argv = {o.colmap, stage};
   argv.insert(argv.end(), args.begin(), args.end());
@@ -30,12 +35,22 @@ void run_colmap(const ReconstructOptions& o, const std::string& stage, std::vect
   po.output = logs / (stage + ".log");
   po.null_stdin = true;
   po.search_path = true;
+  if (notes != nullptr) {
+    po.finished_marker = "Elapsed time:";
+    po.exit_grace_seconds = kExitGraceSeconds;
+  }
   util::ProcessResult r;
   try {
     r = util::run_process(argv, po);
   } catch (const std::system_error&) {
     throw std::runtime_error("cannot start '" + o.colmap + "' (COLMAP): install it (apt-get install colmap) or give "
                              "--colmap PATH");
+  }
+  if (r.killed_after_finishing) {
+    notes->push_back(fmt::format("colmap {} finished its work but had not exited {:g} s later (COLMAP 3.8 sometimes "
+                                 "hangs at its end): it was stopped and its results kept",
+                                 stage, kExitGraceSeconds));
+    return;
   }
   if (r.shell_status() != 0) {
     throw std::runtime_error(fmt::format("colmap {} failed (exit {}): see {}", stage, r.shell_status(),
@@ -89,12 +104,13 @@ ReconstructResult reconstruct(const ReconstructOptions& o, const ReconstructHook
                                   "--ImageReader.single_camera", o.single_camera ? "1" : "0",
                                   "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", threads};
     if (o.max_image_size > 0) a.insert(a.end(), {"--SiftExtraction.max_image_size", std::to_string(o.max_image_size)});
+    if (o.max_features > 0) a.insert(a.end(), {"--SiftExtraction.max_num_features", std::to_string(o.max_features)});
     run_colmap(o, stages[0], a, logs);
   });
   timed(1, [&] {
     run_colmap(o, stages[1],
                {"--database_path", database.string(), "--SiftMatching.use_gpu", "0", "--SiftMatching.num_threads", threads},
-               logs);
+               logs, &result.notes);
   });
   timed(2, [&] {
     run_colmap(o, stages[2],

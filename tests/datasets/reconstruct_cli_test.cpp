@@ -7,6 +7,7 @@
 // them upside down), the same holds for centres and rotations at the gantry's millimetre scale.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -88,6 +89,32 @@ TEST(ReconstructCli, WithoutColmapTheErrorSaysHowToGetIt) {
   EXPECT_NE(r.output.find("install it (apt-get install colmap) or give --colmap PATH"), std::string::npos) << r.output;
 }
 
+// The SIFT options reach COLMAP's feature_extractor as its own options, and only when given: a
+// stand-in `colmap` writes the arguments it gets and fails.
+TEST(ReconstructCli, SiftOptionsReachColmapsFeatureExtractor) {
+  TempDir tmp("reconstruct_sift_options");
+  fs::create_directories(tmp.path() / "photos");
+  std::ofstream(tmp.path() / "photos" / "a.jpg") << "not a photo";
+  const fs::path fake = tmp.path() / "colmap", args = tmp.path() / "args.txt";
+  std::ofstream(fake) << "#!/bin/sh\necho \"$@\" > '" << args.string() << "'\nexit 1\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  const std::string base = "reconstruct --images " + (tmp.path() / "photos").string() + " --colmap " + fake.string();
+  const auto given = geomloss(base + " --out " + (tmp.path() / "a").string() + " --max-features 300 --max-image-size 900");
+  EXPECT_NE(given.exit_code, 0);
+  EXPECT_NE(given.output.find("colmap feature_extractor failed (exit 1)"), std::string::npos) << given.output;
+  const std::string a = testing::read_file_bytes(args);
+  EXPECT_EQ(a.rfind("feature_extractor ", 0), 0u) << a;
+  EXPECT_NE(a.find(" --SiftExtraction.max_num_features 300"), std::string::npos) << a;
+  EXPECT_NE(a.find(" --SiftExtraction.max_image_size 900"), std::string::npos) << a;
+  const auto defaults = geomloss(base + " --out " + (tmp.path() / "b").string());
+  EXPECT_NE(defaults.exit_code, 0);
+  const std::string b = testing::read_file_bytes(args);
+  EXPECT_EQ(b.find("max_num_features"), std::string::npos) << b;
+  EXPECT_EQ(b.find("max_image_size"), std::string::npos) << b;
+  EXPECT_NE(geomloss(base + " --out " + (tmp.path() / "c").string() + " --max-features -1").output.find("--max-features"),
+            std::string::npos);
+}
+
 // The ground truth of a photos-fountain-p11 image: the centre (metres, the LIDAR scan's frame),
 // the eighth line of its .camera file (K, distortion, R camera to world, C, size).
 Eigen::Vector3d true_centre(const fs::path& file) {
@@ -116,9 +143,13 @@ TEST(ReconstructCli, ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres) {
     }
   }
   TempDir tmp("reconstruct_fountain");
+  // SIFT on the 3072 x 2048 photos at 1000 pixels with at most 4096 features (5700 kept): 33 s
+  // instead of 78 at 1600 and COLMAP's 8192 (12800 found), the worst centre 8.3-8.4 mm both ways
+  // (25 December 2026).
   const fs::path out = tmp.path() / "fountain";
   const auto r = geomloss("reconstruct --images " + (set / "images").string() + " --out " + out.string() +
-                          " --max-image-size 1600 --scale-from " + a + " " + b + " " + std::to_string(widest));
+                          " --max-image-size 1000 --max-features 4096 --scale-from " + a + " " + b + " " +
+                          std::to_string(widest));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Dataset d = read_dataset(out);
   EXPECT_EQ(d.metadata.units, "metres");
@@ -134,10 +165,13 @@ TEST(ReconstructCli, ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres) {
     ++k;
   }
   const Eigen::Matrix4d rigid = Eigen::umeyama(ours, theirs, /*with_scaling=*/false);
+  double worst = 0;
   for (Eigen::Index i = 0; i < k; ++i) {
     const Eigen::Vector3d moved = rigid.topLeftCorner<3, 3>() * ours.col(i) + rigid.topRightCorner<3, 1>();
+    worst = std::max(worst, (moved - theirs.col(i)).norm());
     EXPECT_LT((moved - theirs.col(i)).norm(), 0.05) << names[static_cast<std::size_t>(i)];
   }
+  std::cout << "fountain: " << k << " of " << truth.size() << " registered; worst centre " << worst * 1000 << " mm\n";
 }
 
 struct GantryCamera {
@@ -170,7 +204,10 @@ std::map<std::string, GantryCamera> read_gantry(const fs::path& file) {
 
 // Bars from a run of Debian's COLMAP 3.8 here (the test prints what it measures): 47 of 47
 // registered, worst centre 4.97 mm and worst rotation 1.13 degrees from the gantry's, after a
-// rigid alignment at the scale --scale-from gave (84 s on 2 cores).
+// rigid alignment at the scale --scale-from gave (84 s on 2 cores, COLMAP's 8192 features, 1480
+// found a photo). With --max-features 512 (760 a photo: COLMAP keeps whole octaves) matching the
+// 1081 pairs takes half as long: 47 of 47, 8.0-8.6 mm and 1.37-1.42 degrees in four runs on
+// 25 December 2026 (50 s); first_octave 0 (450 features) reached 14 mm and 2.04 degrees.
 constexpr std::size_t kTempleMinRegistered = 44;
 constexpr double kTempleCentreM = 0.02, kTempleAngleDeg = 2;
 
@@ -205,7 +242,7 @@ TEST(ReconstructCli, GantryCamerasOfTheTempleRingAreMatchedToAMillimetreScale) {
     ASSERT_TRUE(cv::imwrite((tmp.path() / "photos" / name).string(), photo)) << name;
   }
   const auto r = geomloss("reconstruct --images " + (tmp.path() / "photos").string() + " --out " + out.string() +
-                          " --scale-from " + a + " " + b + " " + std::to_string(widest));
+                          " --max-features 512 --scale-from " + a + " " + b + " " + std::to_string(widest));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const Dataset d = read_dataset(out);
   EXPECT_GE(d.scene.images.size(), kTempleMinRegistered) << r.output;

@@ -28,6 +28,7 @@ struct ReconstructOptions {
   std::string colmap = "colmap";      // the program, looked up in PATH
   std::string matcher = "exhaustive";  // or "sequential": each frame with its neighbours (video)
   int max_image_size = 0;             // SIFT's longest side (--SiftExtraction.max_image_size); 0: COLMAP's
+  int max_features = 0;               // SIFT features per photo (--SiftExtraction.max_num_features); 0: COLMAP's
   bool single_camera = true;          // one camera (intrinsics) for every photo
   int threads = 0;                    // COLMAP's threads (<= 0: all cores)
   bool overwrite = false;             // replace a dataset or a COLMAP folder already in `out`
@@ -48,6 +49,9 @@ struct ReconstructResult {
   DatasetMetadata metadata;     // the written dataset's
   ImportedScene imported;       // what was written (details of what the import skipped)
   std::vector<std::pair<std::string, double>> stage_seconds;
+  // What went unusually but did no harm: a matcher that finished its work and was stopped
+  // because it did not exit (COLMAP 3.8 now and then hangs joining a thread at its end).
+  std::vector<std::string> notes;
 };
 
 // std::runtime_error naming the stage and its log when COLMAP fails or registers no photo, when
