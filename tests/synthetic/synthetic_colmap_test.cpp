@@ -10,13 +10,16 @@
 // with ours. Skips when `colmap` is not on PATH. Labels "colmap;slow" (about a minute per seed
 // on 2 cores). GEOMLOSS_KEEP_COLMAP_DIR=1 keeps the working folder (printed) for a look.
 //
-// Why 1024 features: CPU matching costs about linearly in the features per image (the renders
-// give 1700-4000 by default: 80 s of exhaustive matching per seed, 170 s under CI's load), and
-// COLMAP's matching and mapping with 2 threads are not deterministic, so the bar needs margin.
-// Measured on 22 December 2026, 1024 features, seeds 1-3 with COLMAP's --random_seed 0-3 (12
-// runs): 36-39 of 40 placed, median centre error 0.11-0.19 % of the extent, focal within 0.4 %,
-// matching 41 s; with first_octave 0 instead (825 features) seed 3 registered only 22. The
-// default 8192 once put 36 in one model but only 8 in their places (CI, seed 1).
+// Why 1024 features: COLMAP 3.8's CPU matcher builds and searches FLANN trees for every pair
+// (perf: 56 % of its time), so matching costs about features x pairs: 41 s of the 60 a seed
+// takes alone (the cap keeps whole octaves: about 1400 features an image). COLMAP's matching and
+// mapping with 2 threads are not deterministic, so the bar needs margin. Measured on 22 December
+// 2026, seeds 1-3 with COLMAP's --random_seed 0-3 (12 runs): 36-39 of 40 placed, median centre
+// error 0.11-0.19 % of the extent, focal within 0.4 %. Fewer features lose that margin: with
+// first_octave 0 (825 features) seed 3 registered 22; a cap of 512 (730 features, the largest
+// scales) 25 on seed 1; on 25 December upright features above a peak threshold of 0.013 (890
+// features, matching 28-32 s) placed 36-39 in five runs and then 24 of seed 2, and 0.02 (670)
+// registered 15. The default 8192 once put 36 in one model but only 8 in their places (CI, seed 1).
 #include <unistd.h>
 
 #include <algorithm>
@@ -38,6 +41,7 @@
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/synthetic/dataset_writer.h"
 #include "geomloss/synthetic/presets.h"
+#include "geomloss/util/subprocess.h"
 
 namespace gs = geomloss::synthetic;
 namespace sfm = geomloss::sfm;
@@ -67,16 +71,27 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
-// Runs `colmap ARGS` with its output in LOG; the last lines of the log on failure.
-void colmap(const std::string& args, const fs::path& log) {
-  const std::string cmd = "QT_QPA_PLATFORM=offscreen colmap " + args + " > '" + log.string() + "' 2>&1";
+// Runs `colmap ARGS` with its output in LOG; the last lines of the log on failure. A matcher that
+// printed its closing "Elapsed time:" line and then hangs (COLMAP 3.8 now and then never joins a
+// worker thread at its end) is stopped after 30 s, its matches kept, as `geomloss reconstruct`
+// does.
+void colmap(std::vector<std::string> args, const fs::path& log) {
+  setenv("QT_QPA_PLATFORM", "offscreen", 1);
+  args.insert(args.begin(), "colmap");
+  geomloss::util::ProcessOptions po;
+  po.output = log;
+  po.null_stdin = true;
+  po.search_path = true;
+  if (args[1].find("_matcher") != std::string::npos) po.finished_marker = "Elapsed time:";
   const auto t0 = std::chrono::steady_clock::now();
-  const int rc = std::system(cmd.c_str());
+  const geomloss::util::ProcessResult r = geomloss::util::run_process(args, po);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::cout << "colmap " << args.substr(0, args.find(' ')) << ": " << s << " s\n";
-  if (rc != 0) {
+  std::cout << "colmap " << args[1] << ": " << s << " s" << (r.killed_after_finishing ? " (stopped after it finished)" : "")
+            << "\n";
+  if (!r.killed_after_finishing && r.shell_status() != 0) {
     const std::string text = read_text(log);
-    FAIL() << cmd << " exited with " << rc << "\n" << text.substr(text.size() > 4000 ? text.size() - 4000 : 0);
+    FAIL() << "colmap " << args[1] << " exited with " << r.shell_status() << "\n"
+           << text.substr(text.size() > 4000 ? text.size() - 4000 : 0);
   }
 }
 
@@ -115,18 +130,18 @@ TEST_P(SyntheticColmap, ColmapRegistersFortySpreadRendersInOneModelAndItsCentres
   std::ostringstream params;
   params.precision(17);
   params << cam.fx << "," << cam.fy << "," << cam.cx << "," << cam.cy;
-  colmap("feature_extractor --database_path '" + db.string() + "' --image_path '" + images.string() +
-             "' --ImageReader.camera_model PINHOLE --ImageReader.single_camera 1 --ImageReader.camera_params " +
-             params.str() +
-             " --SiftExtraction.use_gpu 0 --SiftExtraction.num_threads 2 --SiftExtraction.max_num_features 1024",
+  colmap({"feature_extractor", "--database_path", db.string(), "--image_path", images.string(),
+          "--ImageReader.camera_model", "PINHOLE", "--ImageReader.single_camera", "1", "--ImageReader.camera_params",
+          params.str(), "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", "2",
+          "--SiftExtraction.max_num_features", "1024"},
          dir / "extract.log");
   if (HasFatalFailure()) return;
-  colmap("exhaustive_matcher --database_path '" + db.string() +
-             "' --SiftMatching.use_gpu 0 --SiftMatching.num_threads 2",
+  colmap({"exhaustive_matcher", "--database_path", db.string(), "--SiftMatching.use_gpu", "0",
+          "--SiftMatching.num_threads", "2"},
          dir / "match.log");
   if (HasFatalFailure()) return;
-  colmap("mapper --database_path '" + db.string() + "' --image_path '" + images.string() + "' --output_path '" +
-             sparse.string() + "' --Mapper.num_threads 2",
+  colmap({"mapper", "--database_path", db.string(), "--image_path", images.string(), "--output_path", sparse.string(),
+          "--Mapper.num_threads", "2"},
          dir / "mapper.log");
   if (HasFatalFailure()) return;
 
