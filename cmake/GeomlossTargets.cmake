@@ -108,10 +108,14 @@ function(geomloss_add_test name)
   cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS;LABELS" ${ARGN})
   geomloss_add_executable(${name} SOURCES ${ARG_SOURCES}
                           LIBS ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
-  set(serial FALSE)
+  # Without a label, "LABELS" must not be passed: its empty value would vanish and RUN_SERIAL
+  # become the label.
+  set(properties RUN_SERIAL FALSE)
   if(ARG_SERIAL)
-    set(serial TRUE)
+    set(properties RUN_SERIAL TRUE)
   endif()
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "${ARG_LABELS}" RUN_SERIAL ${serial})
+  if(ARG_LABELS)
+    list(APPEND properties LABELS ${ARG_LABELS})
+  endif()
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()

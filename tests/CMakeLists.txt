@@ -1,5 +1,15 @@
 # One gtest executable per unit under test, in folders mirroring the modules; the helpers they
 # share are the test-support library in support/ (never installed).
+#
+# The tests' own code is compiled at GEOMLOSS_TEST_OPTIMIZATION (-O1 unless a Debug build):
+# at -O3 a test file's assertions and instantiations took 7-10 s of code generation each
+# (quaternion_test.cpp 9.2 s, 5.7 s at -O1), about half the build. The code under test, the
+# libraries and programs, stays at the build type's flags; x86-64 without -ffast-math gives the
+# same floating-point results at either level.
+set(GEOMLOSS_TEST_OPTIMIZATION "-O1" CACHE STRING "Optimisation of the test executables' own files (empty: the build type's)")
+if(GEOMLOSS_TEST_OPTIMIZATION)
+  add_compile_options("$<$<NOT:$<CONFIG:Debug>>:${GEOMLOSS_TEST_OPTIMIZATION}>")
+endif()
 add_subdirectory(support)
 add_subdirectory(libgeomloss)
 add_subdirectory(sfm)

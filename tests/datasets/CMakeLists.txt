@@ -34,6 +34,11 @@ endforeach()
 set_property(TEST datasets_reconstruct_cli_test.ReconstructCli.ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres
                   datasets_reconstruct_cli_test.ReconstructCli.GantryCamerasOfTheTempleRingAreMatchedToAMillimetreScale
              APPEND PROPERTY LABELS slow)
+# Seconds alone (tests/synthetic/CMakeLists.txt says why).
+set_property(TEST datasets_reconstruct_cli_test.ReconstructCli.ScaleFromTwoCamerasGivesTheLidarScaleToFiveCentimetres
+             PROPERTY COST 35)
+set_property(TEST datasets_reconstruct_cli_test.ReconstructCli.GantryCamerasOfTheTempleRingAreMatchedToAMillimetreScale
+             PROPERTY COST 50)
 
 # kapture 1.0 / 1.1: the readers on the format document's examples, rigs, a real COLMAP model
 # written as kapture (realdata), depth maps against the 7-Scenes importer.

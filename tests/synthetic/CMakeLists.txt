@@ -25,7 +25,8 @@ add_dependencies(synthetic_synth_command_test geomloss)
 # The real `colmap` binary reconstructs 40 renders spread over the street's default walks, on
 # scene seeds 1, 2 and 3 (skips when colmap is not on PATH; about a minute per seed on 2 cores).
 # One ctest entry per seed, registered with add_test so that each carries both labels
-# (ctest -L colmap, -LE slow).
+# (ctest -L colmap, -LE slow). COST (seconds alone) starts the slowest first in a fresh build
+# tree, which has no timings of its own yet, so they do not end a parallel run alone.
 add_executable(synthetic_colmap_test synthetic_colmap_test.cpp)
 target_link_libraries(synthetic_colmap_test PRIVATE geomloss::synthetic GTest::gtest GTest::gtest_main)
 target_compile_options(synthetic_colmap_test PRIVATE ${GEOMLOSS_WARNING_FLAGS})
@@ -33,5 +34,5 @@ foreach(seed 1 2 3)
   set(name SceneSeeds/SyntheticColmap.ColmapRegistersFortySpreadRendersInOneModelAndItsCentresAlignWithOurs/seed${seed})
   add_test(NAME synthetic_colmap_test.${name} COMMAND synthetic_colmap_test --gtest_filter=${name})
   set_tests_properties(synthetic_colmap_test.${name}
-    PROPERTIES LABELS "colmap;slow" TIMEOUT 900 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+    PROPERTIES LABELS "colmap;slow" TIMEOUT 900 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" COST 60)
 endforeach()
