@@ -12,7 +12,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include "geomloss/trainers/batch_loader.h"
 #include "geomloss/trainers/data_parallel.h"

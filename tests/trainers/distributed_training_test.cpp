@@ -28,7 +28,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "geomloss/datasets/dataset.h"
 #include "geomloss/testing/command.h"

@@ -10,7 +10,8 @@
 
 #include <gtest/gtest.h>
 #include <torch/optim/adam.h>
-#include <torch/torch.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include "geomloss/quaternion.h"
 #include "geomloss/torch/ops.h"

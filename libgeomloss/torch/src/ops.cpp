@@ -2,7 +2,7 @@
 // HomoscedasticWeighting module.
 #include "geomloss/torch/ops.h"
 
-#include <torch/torch.h>
+#include <torch/types.h>
 
 #include "geomloss/torch/homoscedastic_weighting.h"
 #include "op_signatures.h"

@@ -3,7 +3,8 @@
 // checks (NaN/Inf, shapes, offsets, dtypes), whose messages name the argument.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/autograd.h>
+#include <torch/types.h>
 
 #include <functional>
 #include <string>

@@ -1,7 +1,8 @@
 // Every geomloss LibTorch op's autograd gradient (a ceres::Jet evaluation of the core
 // functor) against central finite differences of its forward, in float64, for every norm.
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/autograd.h>
+#include <torch/types.h>
 
 #include <string>
 #include <tuple>

@@ -3,7 +3,10 @@
 // in float64, for every norm; float32 agrees to float precision. Also the
 // HomoscedasticWeighting module.
 #include <gtest/gtest.h>
-#include <torch/torch.h>
+#include <torch/autograd.h>
+#include <torch/optim/sgd.h>
+#include <torch/types.h>
+#include <torch/utils.h>
 
 #include <string>
 #include <tuple>
