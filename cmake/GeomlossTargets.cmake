@@ -98,14 +98,16 @@ function(geomloss_add_data)
   endforeach()
 endfunction()
 
-# geomloss_add_test(NAME SOURCES src... [LIBS dep...] [LABELS label] [SERIAL])
+# geomloss_add_test(NAME SOURCES src... [LIBS dep...] [LABELS label] [SERIAL | ONE_THREAD])
 # One gtest executable, its cases registered one by one. One label only: gtest_discover_tests
 # passes PROPERTIES on unescaped, so a second label would be read as a property name (tests
 # needing two labels use add_test). SERIAL: the test trains networks on every core; beside
 # another test, LibTorch's OpenMP threads oversubscribe the cores and slow both down many
-# times over.
+# times over. ONE_THREAD: the test's programs train on one thread (OMP_NUM_THREADS=1), so it
+# runs beside another test; for tests that mostly wait or run one process at a time, whose
+# second core would sit idle under RUN_SERIAL.
 function(geomloss_add_test name)
-  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL;ONE_THREAD" "" "SOURCES;LIBS;LABELS" ${ARGN})
   geomloss_add_executable(${name} SOURCES ${ARG_SOURCES}
                           LIBS ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
   # Without a label, "LABELS" must not be passed: its empty value would vanish and RUN_SERIAL
@@ -113,6 +115,8 @@ function(geomloss_add_test name)
   set(properties RUN_SERIAL FALSE)
   if(ARG_SERIAL)
     set(properties RUN_SERIAL TRUE)
+  elseif(ARG_ONE_THREAD)
+    set(properties ENVIRONMENT OMP_NUM_THREADS=1)
   endif()
   if(ARG_LABELS)
     list(APPEND properties LABELS ${ARG_LABELS})

@@ -29,12 +29,12 @@ if(TARGET geomloss::trainers)
 endif()
 
 # The fenced commands of docs/reproducing.md and README.md on miniature copies of the paper's
-# datasets (a few minutes on two cores).
+# datasets (under a minute on two cores; one command at a time, on one thread beside another test).
 if(TARGET geomloss::trainers)
   geomloss_add_test(apps_docs_commands_test SOURCES docs_commands_test.cpp
                     LIBS geomloss::test_support geomloss::synthetic geomloss::datasets nlohmann_json::nlohmann_json
                          opencv_core opencv_imgproc opencv_imgcodecs opencv_features2d opencv_calib3d
-                    LABELS slow SERIAL)
+                    LABELS slow ONE_THREAD)
   target_include_directories(apps_docs_commands_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_compile_definitions(apps_docs_commands_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>"
                              GEOMLOSS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
