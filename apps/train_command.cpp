@@ -112,8 +112,9 @@ void run_train(TrainCliOptions& o, const CLI::App& cmd) {
   if (!lead) return;
   std::cout << fmt::format("run: {}\n", o.s.out.string());
   for (const auto& st : r.stages) {
-    std::cout << fmt::format("  {}: {} after {} iterations in {:.1f} s ({:.2f} s per epoch)", st.loss, tr::status_name(st.status),
-                             st.iterations, st.seconds, st.seconds_per_epoch);
+    std::cout << fmt::format("  {}: {} after {} iterations in {:.1f} s ({:.2f} s per epoch, {} thread{})", st.loss,
+                             tr::status_name(st.status), st.iterations, st.seconds, st.seconds_per_epoch, r.threads,
+                             r.threads == 1 ? "" : "s");
     if (st.final.contains("loss")) std::cout << fmt::format(", final loss {:.5g}", st.final["loss"].get<double>());
     std::cout << "\n";
     if (!st.message.empty()) std::cout << "    " << st.message << "\n";

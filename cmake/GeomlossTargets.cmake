@@ -98,28 +98,29 @@ function(geomloss_add_data)
   endforeach()
 endfunction()
 
-# geomloss_add_test(NAME SOURCES src... [LIBS dep...] [LABELS label] [SERIAL | ONE_THREAD])
+# geomloss_add_test(NAME SOURCES src... [LIBS dep...] [LABELS label] [ONE_THREAD])
 # One gtest executable, its cases registered one by one. One label only: gtest_discover_tests
 # passes PROPERTIES on unescaped, so a second label would be read as a property name (tests
-# needing two labels use add_test). SERIAL: the test trains networks on every core; beside
-# another test, LibTorch's OpenMP threads oversubscribe the cores and slow both down many
-# times over. ONE_THREAD: the test's programs train on one thread (OMP_NUM_THREADS=1), so it
-# runs beside another test; for tests that mostly wait or run one process at a time, whose
-# second core would sit idle under RUN_SERIAL.
+# needing two labels use add_test). ONE_THREAD: the test trains networks; LibTorch's OpenMP
+# threads on every core beside another test would oversubscribe the cores and slow both down
+# many times over, so its networks get one thread (OMP_NUM_THREADS=1, which --threads 0 and
+# LibTorch's default follow) and it runs beside another test. (They were RUN_SERIAL, which left
+# the second core idle: at the sizes tests train, two threads were hardly faster than one.)
 function(geomloss_add_test name)
-  cmake_parse_arguments(ARG "SERIAL;ONE_THREAD" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "ONE_THREAD" "" "SOURCES;LIBS;LABELS" ${ARGN})
   geomloss_add_executable(${name} SOURCES ${ARG_SOURCES}
                           LIBS ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
-  # Without a label, "LABELS" must not be passed: its empty value would vanish and RUN_SERIAL
-  # become the label.
-  set(properties RUN_SERIAL FALSE)
-  if(ARG_SERIAL)
-    set(properties RUN_SERIAL TRUE)
-  elseif(ARG_ONE_THREAD)
+  set(properties)
+  if(ARG_ONE_THREAD)
     set(properties ENVIRONMENT OMP_NUM_THREADS=1)
   endif()
   if(ARG_LABELS)
     list(APPEND properties LABELS ${ARG_LABELS})
   endif()
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
+  # An empty PROPERTIES must not be passed either: the next keyword would become its value.
+  if(properties)
+    gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
+  else()
+    gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()

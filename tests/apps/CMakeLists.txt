@@ -6,9 +6,10 @@ geomloss_add_test(apps_model_commands_cli_test
 target_compile_definitions(apps_model_commands_cli_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
 add_dependencies(apps_model_commands_cli_test geomloss)
 
-# `geomloss demo --quick` end to end (a few minutes on two cores).
+# `geomloss demo --quick` end to end (about 75 s; its networks train on one thread, as fast as on
+# two at --quick's sizes).
 if(TARGET geomloss::trainers)
-  geomloss_add_test(apps_demo_e2e_test SOURCES demo_e2e_test.cpp LIBS geomloss::test_support geomloss::sfm LABELS slow SERIAL)
+  geomloss_add_test(apps_demo_e2e_test SOURCES demo_e2e_test.cpp LIBS geomloss::test_support geomloss::sfm LABELS slow ONE_THREAD)
   target_compile_definitions(apps_demo_e2e_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>")
   add_dependencies(apps_demo_e2e_test geomloss)
 endif()

@@ -15,9 +15,9 @@ geomloss_add_test(trainers_posenet_test SOURCES posenet_test.cpp LIBS geomloss::
 target_compile_definitions(trainers_posenet_test PRIVATE
   GEOMLOSS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# Training runs on a small synthetic street (a minute or two on two cores).
+# Training runs on a small synthetic street (about half a minute, its networks on one thread).
 geomloss_add_test(trainers_training_test SOURCES training_test.cpp
-                  LIBS geomloss::test_support geomloss::trainers geomloss::synthetic LABELS slow SERIAL)
+                  LIBS geomloss::test_support geomloss::trainers geomloss::synthetic LABELS slow ONE_THREAD)
 
 # The reprojection loss, as the loader feeds it, has its minimum at the labels (free poses, Adam).
 geomloss_add_test(trainers_reprojection_minimiser_test SOURCES reprojection_minimiser_test.cpp

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -159,6 +160,31 @@ TEST(TrainCli, AFineTuneWithoutBackboneTakesTheInitRunsBackbone) {
           (tmp.path() / "sigma").string() + common);
   EXPECT_NE(r.status, 0);
   EXPECT_THAT(r.output, HasSubstr("is a resnet18 network, not compact"));
+}
+
+// --threads 0 takes OMP_NUM_THREADS where it is set, as PyTorch does, else every core; an explicit
+// --threads wins over the variable. The result line says how many the run used.
+TEST(TrainCli, ThreadsComeFromOmpNumThreadsUnlessGiven) {
+  TempDir tmp("train_cli_threads");
+  const auto data = tmp.path() / "data";
+  testing::write_small_street(data, 8, 2, 48, 36);
+  const std::string common = " train --data " + data.string() +
+                             " --backbone compact --batch 4 --resize 40 --crop 32 --iterations 2 --loss beta --out ";
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const auto said = [](int n) { return ", " + std::to_string(n) + (n == 1 ? " thread)" : " threads)"); };
+  struct Case {
+    std::string env, extra;
+    int threads;
+  };
+  for (const Case& c : {Case{"env -u OMP_NUM_THREADS", "", cores}, Case{"env OMP_NUM_THREADS=1", "", 1},
+                        Case{"env OMP_NUM_THREADS=3", "", 3}, Case{"env OMP_NUM_THREADS=1", " --threads 2", 2},
+                        Case{"env OMP_NUM_THREADS=nonsense", "", cores}}) {
+    SCOPED_TRACE(c.env + c.extra);
+    const auto out = tmp.path() / ("run" + std::to_string(c.threads) + std::to_string(c.env.size()));
+    const auto r = geomloss::testing::run_command(c.env + " " + GEOMLOSS_BINARY + common + out.string() + c.extra);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_THAT(r.output, HasSubstr(said(c.threads))) << r.output;
+  }
 }
 
 TEST(TrainCli, ShortRunResumeAndErrors) {

@@ -56,7 +56,7 @@ class Training : public ::testing::Test {
     s.crop = 64;
     s.lr = 1e-3;  // the paper's 1e-4 needs far more steps than a unit test has
     s.iterations = iterations;
-    s.threads = 2;
+    s.threads = 0;  // OMP_NUM_THREADS: ctest runs this test on one thread, beside another
     s.workers = 2;
     s.log_every = 5;
     s.checkpoint_every = 20;

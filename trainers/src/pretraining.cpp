@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
-#include <thread>
 
 #include <torch/nn/modules/linear.h>
 #include <torch/optim/adam.h>
@@ -17,6 +16,7 @@
 #include "geomloss/trainers/memory.h"
 #include "geomloss/trainers/posenet.h"
 #include "geomloss/trainers/samples.h"
+#include "run_settings.h"
 
 namespace geomloss::trainers {
 
@@ -30,7 +30,7 @@ PretrainResult pretrain(const PretrainSettings& s,
   if (s.resize < s.crop || s.crop < 32) throw std::invalid_argument("pretrain: need 32 <= --crop <= --resize");
   const auto start = std::chrono::steady_clock::now();
   retain_freed_memory();
-  torch::set_num_threads(s.threads > 0 ? s.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  torch::set_num_threads(s.threads > 0 ? s.threads : default_threads(nullptr));
   torch::manual_seed(s.seed);
   PoseNet model(parse_backbone(s.backbone));
   model->place(torch::kCPU);

@@ -161,15 +161,16 @@ void agree_on_settings(const TrainSettings& settings, bool resume, Communicator&
   }
 }
 
-// Intra-op threads when --threads is 0: all cores for one process; a rank of a data-parallel
-// run takes OMP_NUM_THREADS (torchrun and `geomloss launch` set it) or its share of the cores.
+// Intra-op threads when --threads is 0, as PyTorch picks them: OMP_NUM_THREADS where it is set
+// (torchrun and `geomloss launch` set it for their ranks; ctest for tests that run beside
+// others), else all cores for one process and its share of them for a rank of a data-parallel run.
 int default_threads(const Communicator* comm) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (comm == nullptr) return cores;
   if (const char* omp = std::getenv("OMP_NUM_THREADS")) {
     const int n = std::atoi(omp);
     if (n > 0) return n;
   }
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (comm == nullptr) return cores;
   return std::max(1, cores / std::max(1, comm->options().local_world_size));
 }
 

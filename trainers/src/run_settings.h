@@ -19,7 +19,8 @@ TrainSettings effective_settings(const TrainSettings& given, bool resume);
 TrainSettings distributed_settings(const TrainSettings& given, bool resume, Communicator& comm);
 // Throws on every rank when the ranks' settings differ in anything but the rank-local ones.
 void agree_on_settings(const TrainSettings& settings, bool resume, Communicator& comm);
-// Intra-op threads when --threads is 0 (comm: nullptr for one process).
+// Intra-op threads when --threads is 0: OMP_NUM_THREADS where set, else the cores (comm: nullptr
+// for one process; a rank takes its share).
 int default_threads(const Communicator* comm);
 // Refuses a network trained on other data than `fingerprint` unless the user allows it.
 void check_same_dataset(const TrainSettings& settings, const std::string& network_fingerprint,

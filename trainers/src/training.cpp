@@ -132,6 +132,7 @@ class TrainingRun {
 
   TrainResult run() {
     TrainResult result;
+    result.threads = torch::get_num_threads();
     if (hooks_.started) hooks_.started(start_iteration_, total_iterations_);
     const auto run_start = Clock::now();
     for (std::size_t si = start_stage_; si < stages_.size(); ++si) {

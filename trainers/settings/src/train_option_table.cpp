@@ -120,7 +120,7 @@ std::vector<Option> make_table() {
               "0.75-1.25, gamma e^+-0.25, channels +-10 %), so lighting cannot tell sequences apart; 0: none, "
               "as the paper",
               range(0.0, 1.0)));
-  Option& threads = add(setting("threads", &S::threads, "Threads for the network (0: all cores)"));
+  Option& threads = add(setting("threads", &S::threads, "Threads for the network (0: OMP_NUM_THREADS where set, else all cores)"));
   threads.resume_may_change = threads.rank_local = true;
   Option& workers = add(setting("workers", &S::workers, "Image decoding / augmentation threads", range(1, 64)));
   workers.resume_may_change = workers.rank_local = true;

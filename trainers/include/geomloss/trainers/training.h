@@ -74,6 +74,7 @@ struct TrainResult {
   RunStatus status = RunStatus::kFinished;  // of the last stage
   std::vector<StageResult> stages;
   double seconds = 0;
+  int threads = 0;  // the network's intra-op threads (--threads, or their default)
   std::filesystem::path final_checkpoint;
 };
 

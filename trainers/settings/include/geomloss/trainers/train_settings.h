@@ -54,7 +54,7 @@ struct TrainSettings {
   int resize = 256;
   int crop = 224;
   double color_jitter = 0;         // strength of each training image's colour jitter (0: none)
-  int threads = 0;                 // intra-op threads (0: all cores)
+  int threads = 0;                 // intra-op threads (0: OMP_NUM_THREADS where set, else all cores)
   int workers = 2;                 // data loader threads
   std::string device = "cpu";      // "cpu" or "cuda"
   std::uint64_t seed = 1;
