@@ -20,6 +20,9 @@
 // scales) 25 on seed 1; on 25 December upright features above a peak threshold of 0.013 (890
 // features, matching 28-32 s) placed 36-39 in five runs and then 24 of seed 2, and 0.02 (670)
 // registered 15. The default 8192 once put 36 in one model but only 8 in their places (CI, seed 1).
+// Matching options do not help: without the cross check (SiftMatching.cross_check 0) matching
+// took 79-82 s against 41-45 (every seed placed 37-40: more putative matches to verify), and
+// max_num_trials 1000 instead of 10000 40 s against 45 on seed 1 (the FLANN search dominates).
 #include <unistd.h>
 
 #include <algorithm>
