@@ -148,8 +148,11 @@ def main(argv):
         write_help(argv[1], argv[2])
     elif len(argv) >= 4 and argv[0] == "demo":
         build, demo, out = argv[1], argv[2], argv[3]
+        # The networks' thread count changes their sums' order: the manifest is the default's
+        # (every core), whatever OMP_NUM_THREADS the shell has.
+        env = {k: v for k, v in os.environ.items() if k != "OMP_NUM_THREADS"}
         subprocess.run([os.path.join(build, "apps", "geomloss"), "demo", "--quick", "--out", demo],
-                       check=True)
+                       check=True, env=env)
         open(out, "w").write(manifest(demo, roots_for(demo, build)))
     elif len(argv) >= 3 and argv[0] == "steps":
         write_steps(argv[1], argv[2])
