@@ -62,7 +62,7 @@ void add_experiment_command(CLI::App& app) {
   cmd->add_option("--plan", o->plan, "Plan file (JSON), or a shipped plan: " + plan_names())->required();
   cmd->add_option("--out", o->out, "Experiment directory (datasets, runs, evaluations, report)")->capture_default_str();
   cmd->add_flag("--force", o->force, "Redo every step, even those cached from an earlier run");
-  cmd->add_option("--threads", o->threads, "Threads for each step (0: all cores)")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads for each step (0: all cores; the networks follow OMP_NUM_THREADS where set)")->capture_default_str();
   cmd->add_flag("--show-plan", o->show_plan, "Check the plan, print its methods' schedules and the commands of its steps, and stop");
   cmd->callback([o] {
     const ex::Plan plan = load_plan(o->plan);
@@ -94,7 +94,7 @@ void add_demo_command(CLI::App& app) {
                           "The plan 'demo-extended': 6 seeds, pretrained against random initialisation, Figure 2");
   q->excludes(e);
   cmd->add_flag("--force", o->force, "Redo every step, even those cached from an earlier demo");
-  cmd->add_option("--threads", o->threads, "Threads for each step (0: all cores)")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Threads for each step (0: all cores; the networks follow OMP_NUM_THREADS where set)")->capture_default_str();
   cmd->callback([o, quick, extended] {
     const std::string name = *quick ? "demo-quick" : *extended ? "demo-extended" : "demo";
     run(load_plan(name), *o, "demo");

@@ -117,7 +117,8 @@ function(geomloss_add_test name)
   if(ARG_LABELS)
     list(APPEND properties LABELS ${ARG_LABELS})
   endif()
-  # An empty PROPERTIES must not be passed either: the next keyword would become its value.
+  # An empty PROPERTIES must not be passed either (gtest_discover_tests expects values after it).
+  # A second ENVIRONMENT variable would break as a second label does.
   if(properties)
     gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
   else()

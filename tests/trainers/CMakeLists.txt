@@ -38,7 +38,8 @@ geomloss_add_test(trainers_data_parallel_test SOURCES data_parallel_test.cpp
 
 # Data-parallel `geomloss train` with real processes over TCP on localhost: 2 ranks against one
 # process, torchrun, a killed rank, a NaN on one rank, mismatched ranks (about a minute and a half,
-# much of it waiting for a lost rank to be noticed: every rank runs one thread, beside another test).
+# much of it waiting for a lost rank to be noticed: every rank runs one thread, and only the noise
+# floor's one-process run two, so it runs beside another test).
 geomloss_add_test(trainers_distributed_training_test SOURCES distributed_training_test.cpp
                   LIBS geomloss::test_support geomloss::trainers geomloss::synthetic geomloss::util LABELS slow ONE_THREAD)
 target_compile_definitions(trainers_distributed_training_test PRIVATE GEOMLOSS_BINARY="$<TARGET_FILE:geomloss>"

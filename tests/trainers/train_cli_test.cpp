@@ -176,14 +176,20 @@ TEST(TrainCli, ThreadsComeFromOmpNumThreadsUnlessGiven) {
     std::string env, extra;
     int threads;
   };
-  for (const Case& c : {Case{"env -u OMP_NUM_THREADS", "", cores}, Case{"env OMP_NUM_THREADS=1", "", 1},
-                        Case{"env OMP_NUM_THREADS=3", "", 3}, Case{"env OMP_NUM_THREADS=1", " --threads 2", 2},
-                        Case{"env OMP_NUM_THREADS=nonsense", "", cores}}) {
+  const std::vector<Case> cases = {{"env -u OMP_NUM_THREADS", "", cores},     {"env OMP_NUM_THREADS=1", "", 1},
+                                   {"env OMP_NUM_THREADS=3", "", 3},         {"env OMP_NUM_THREADS=3,1", "", 3},
+                                   {"env OMP_NUM_THREADS=1", " --threads 2", 2}, {"env OMP_NUM_THREADS=nonsense", "", cores},
+                                   {"env OMP_NUM_THREADS=100000", "", cores}};
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
     SCOPED_TRACE(c.env + c.extra);
-    const auto out = tmp.path() / ("run" + std::to_string(c.threads) + std::to_string(c.env.size()));
+    const auto out = tmp.path() / ("run" + std::to_string(i));
     const auto r = geomloss::testing::run_command(c.env + " " + GEOMLOSS_BINARY + common + out.string() + c.extra);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_THAT(r.output, HasSubstr(said(c.threads))) << r.output;
+    const bool ignored = c.env.find("nonsense") != std::string::npos || c.env.find("100000") != std::string::npos;
+    EXPECT_EQ(r.output.find("is not a thread count from 1 to 1024; ignoring it") != std::string::npos, ignored)
+        << r.output;
   }
 }
 

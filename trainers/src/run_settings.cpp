@@ -1,9 +1,11 @@
 #include "run_settings.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
@@ -161,15 +163,23 @@ void agree_on_settings(const TrainSettings& settings, bool resume, Communicator&
   }
 }
 
-// Intra-op threads when --threads is 0, as PyTorch picks them: OMP_NUM_THREADS where it is set
-// (torchrun and `geomloss launch` set it for their ranks; ctest for tests that run beside
-// others), else all cores for one process and its share of them for a rank of a data-parallel run.
+// Intra-op threads when --threads is 0, as LibTorch's own default (OpenMP's) picks them:
+// OMP_NUM_THREADS where it is set (torchrun and `geomloss launch` set it for their ranks; ctest
+// for tests that run beside others), else all cores for one process and its share of them for a
+// rank of a data-parallel run. A value that is not a count from 1 to kMaxThreads is ignored with
+// a warning (OpenMP warns about non-numbers too), rather than starting a million threads; of a
+// list ("4,2", nested levels) the first counts.
 int default_threads(const Communicator* comm) {
-  if (const char* omp = std::getenv("OMP_NUM_THREADS")) {
-    const int n = std::atoi(omp);
-    if (n > 0) return n;
-  }
+  constexpr long kMaxThreads = 1024;
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (const char* omp = std::getenv("OMP_NUM_THREADS"); omp != nullptr && *omp != '\0') {
+    errno = 0;
+    char* end = nullptr;
+    const long n = std::strtol(omp, &end, 10);
+    if (errno == 0 && end != omp && (*end == '\0' || *end == ',') && n >= 1 && n <= kMaxThreads) return static_cast<int>(n);
+    std::cerr << "geomloss: warning: OMP_NUM_THREADS=" << omp << " is not a thread count from 1 to " << kMaxThreads
+              << "; ignoring it\n";
+  }
   if (comm == nullptr) return cores;
   return std::max(1, cores / std::max(1, comm->options().local_world_size));
 }

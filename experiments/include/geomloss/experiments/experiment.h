@@ -24,7 +24,7 @@ struct ExperimentOptions {
   std::filesystem::path out;
   std::filesystem::path geomloss;  // the binary that runs the steps
   bool force = false;              // rerun cached steps
-  int threads = 0;                 // each step's threads (0: all cores)
+  int threads = 0;                 // each step's threads (0: all cores; networks: OMP_NUM_THREADS where set)
 };
 
 struct ExperimentResult {
