@@ -162,8 +162,9 @@ TEST(TrainCli, AFineTuneWithoutBackboneTakesTheInitRunsBackbone) {
   EXPECT_THAT(r.output, HasSubstr("is a resnet18 network, not compact"));
 }
 
-// --threads 0 takes OMP_NUM_THREADS where it is set, as PyTorch does, else every core; an explicit
-// --threads wins over the variable. The result line says how many the run used.
+// --threads 0 takes OMP_NUM_THREADS where it is set (the first of a list), as LibTorch's OpenMP
+// default does, else every core; a value that is no count from 1 to 1024 is ignored with a
+// warning; an explicit --threads wins over the variable. The result line says how many the run used.
 TEST(TrainCli, ThreadsComeFromOmpNumThreadsUnlessGiven) {
   TempDir tmp("train_cli_threads");
   const auto data = tmp.path() / "data";
@@ -175,11 +176,15 @@ TEST(TrainCli, ThreadsComeFromOmpNumThreadsUnlessGiven) {
   struct Case {
     std::string env, extra;
     int threads;
+    bool warns = false;
   };
-  const std::vector<Case> cases = {{"env -u OMP_NUM_THREADS", "", cores},     {"env OMP_NUM_THREADS=1", "", 1},
-                                   {"env OMP_NUM_THREADS=3", "", 3},         {"env OMP_NUM_THREADS=3,1", "", 3},
-                                   {"env OMP_NUM_THREADS=1", " --threads 2", 2}, {"env OMP_NUM_THREADS=nonsense", "", cores},
-                                   {"env OMP_NUM_THREADS=100000", "", cores}};
+  const std::vector<Case> cases = {{"env -u OMP_NUM_THREADS", "", cores},
+                                   {"env OMP_NUM_THREADS=1", "", 1},
+                                   {"env OMP_NUM_THREADS=3", "", 3},
+                                   {"env OMP_NUM_THREADS=3,1", "", 3},
+                                   {"env OMP_NUM_THREADS=1", " --threads 2", 2},
+                                   {"env OMP_NUM_THREADS=nonsense", "", cores, true},
+                                   {"env OMP_NUM_THREADS=100000", "", cores, true}};
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     SCOPED_TRACE(c.env + c.extra);
@@ -187,8 +192,7 @@ TEST(TrainCli, ThreadsComeFromOmpNumThreadsUnlessGiven) {
     const auto r = geomloss::testing::run_command(c.env + " " + GEOMLOSS_BINARY + common + out.string() + c.extra);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_THAT(r.output, HasSubstr(said(c.threads))) << r.output;
-    const bool ignored = c.env.find("nonsense") != std::string::npos || c.env.find("100000") != std::string::npos;
-    EXPECT_EQ(r.output.find("is not a thread count from 1 to 1024; ignoring it") != std::string::npos, ignored)
+    EXPECT_EQ(r.output.find("is not a thread count from 1 to 1024; ignoring it") != std::string::npos, c.warns)
         << r.output;
   }
 }
